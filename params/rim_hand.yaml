@@ -1,0 +1,117 @@
+# The RIM Hand as published: rim-hand-paper.txt (Lee, Han, Kim, Jeong, 2026).
+# Every number names its source: a table or equation of the paper, or "design choice" with why.
+# Hand frame: x distal, y palmar, z = x × y (toward the thumb on a right hand). Lengths in mm.
+name: rim_hand
+side: right
+
+joints:
+  # Rolling radii: Table 5 gives the middle finger's rolling links 18, 12, 8 mm = 2 r.
+  # Rule for the other fingers: the same radii, because a joint's radius sets the Nitinol bend it
+  # imposes and Tables 3-4 give one bend radius per joint type, not per finger.
+  mcp:
+    rolling_radius_mm: 9.0        # Table 5 link 4 / 2
+    rom_deg: [0, 90]              # Table 6, RIM Hand
+  pip:
+    rolling_radius_mm: 6.0        # Table 5 link 6 / 2
+    rom_deg: [0, 90]              # Table 6
+    # Inner radius r_r of eq. (1), the coupling tendon's centreline. Both sides of a joint use the
+    # same r_r (eq. 1 with r1 = r2). PIP:DIP = 2:3 makes theta_DIP = 2/3 theta_PIP (Table 5, the 3:2
+    # coupling); 1.5 mm is a design choice that leaves a 1.2 mm wall above the DIP groove.
+    coupling_radius_mm: 1.5
+  dip:
+    rolling_radius_mm: 4.0        # Table 5 link 8 / 2
+    rom_deg: [0, 60]              # Table 6
+    coupling_radius_mm: 2.25      # = 1.5 × 3/2, Table 5 coupling
+
+fingers:
+  # Lengths: Table 1 (PIP-MCP, DIP-PIP, TIP-DIP), contact point to contact point.
+  # metacarpal_length_mm: Table 5 gives 64.5 for the middle finger; rule for the others: in
+  #   proportion to the proximal phalanx (64.5 × PIP-MCP / 47.26), the paper's premise being that
+  #   segment proportions are consistent [25].
+  # carpal_offset_mm: Table 5 link 2, the same for every finger until the carpal arch is modelled.
+  # base_mm, splay_deg: design choice, metacarpal heads about 20 mm apart (a hand breadth near
+  #   80 mm with skin) fanning out slightly, the ring and little bases a little more distal.
+  # width_mm / height_mm: design choice per station (metacarpal base, MCP, PIP, DIP, tip); heights
+  #   hold the rolling arc over the full ROM and stay within 2 r (checked on load).
+  index:
+    proximal_length_mm: 45.44
+    middle_length_mm: 24.43
+    distal_length_mm: 19.92
+    metacarpal_length_mm: 62.017
+    carpal_offset_mm: 13.0
+    base_mm: [0.0, 0.0, 18.0]
+    splay_deg: 4.0
+    width_mm: {base: 12.0, mcp: 14.0, pip: 12.0, dip: 10.0, tip: 9.0}
+    height_mm: {base: 10.0, mcp: 16.0, pip: 11.0, dip: 8.0, tip: 6.0}
+  middle:
+    proximal_length_mm: 47.26
+    middle_length_mm: 27.47
+    distal_length_mm: 20.26
+    metacarpal_length_mm: 64.5    # Table 5 link 3
+    carpal_offset_mm: 13.0        # Table 5 link 2
+    base_mm: [0.0, 0.0, 0.0]
+    splay_deg: 0.0
+    width_mm: {base: 12.0, mcp: 14.0, pip: 12.0, dip: 10.0, tip: 9.0}
+    height_mm: {base: 10.0, mcp: 16.0, pip: 11.0, dip: 8.0, tip: 6.0}
+  ring:
+    proximal_length_mm: 42.87
+    middle_length_mm: 25.21
+    distal_length_mm: 19.70
+    metacarpal_length_mm: 58.509
+    carpal_offset_mm: 13.0
+    base_mm: [2.0, 0.0, -17.0]
+    splay_deg: -4.0
+    width_mm: {base: 12.0, mcp: 13.5, pip: 11.5, dip: 9.5, tip: 8.5}
+    height_mm: {base: 10.0, mcp: 16.0, pip: 11.0, dip: 8.0, tip: 6.0}
+  little:
+    proximal_length_mm: 37.12
+    middle_length_mm: 19.43
+    distal_length_mm: 18.44
+    metacarpal_length_mm: 50.661
+    carpal_offset_mm: 13.0
+    base_mm: [4.0, 0.0, -33.0]
+    splay_deg: -8.0
+    width_mm: {base: 12.0, mcp: 12.5, pip: 11.0, dip: 9.5, tip: 8.5}
+    height_mm: {base: 10.0, mcp: 15.0, pip: 10.5, dip: 7.5, tip: 5.5}
+
+nitinol:
+  diameter_mm: 0.584              # paper section 2.2.2
+  bore_clearance_mm: 0.035        # design choice: radial sliding fit, a 0.654 mm bore
+  youngs_modulus_gpa: 75.0        # design choice: superelastic NiTi austenite, suppliers quote 70-80 GPa
+  crimp_sleeve_diameter_mm: 1.5   # design choice: a stock sleeve for 0.5-0.6 mm wire
+  crimp_sleeve_length_mm: 4.0     # design choice: the same stock sleeve
+  crimp_clearance_mm: 0.15        # design choice: radial, the sleeve drops into its pocket
+  mcp_pair_spacing_mm: 3.6        # design choice: the two MCP wires (section 2.2.2) 3.6 mm apart,
+                                  #   clear of the lumbrical channel by more than the minimum wall
+  free_end_length_mm: 12.0        # design choice: sliding bore at the free end, several times the
+                                  #   wire's excursion at full flexion
+
+tendon:
+  diameter_mm: 0.6                # design choice: braided UHMWPE line
+  channel_clearance_mm: 0.2       # design choice: radial, a 1.0 mm channel
+  exit_setback_mm: 1.5            # design choice: palmar exits this far behind the rolling centre,
+                                  #   so the tendon passes palmar of the contact over the whole ROM
+  lumbrical_lateral_mm: 4.0       # design choice: lumbrical beside the flexion tendon
+  coupling_lateral_mm: 2.8        # design choice: the PIP-DIP coupling pair, one each side
+  anchor_length_mm: 3.0           # design choice: straight run before an anchored tendon turns
+  knot_pocket_diameter_mm: 2.2    # design choice: room for a stopper knot, flush with the surface
+
+alignment:
+  # Design choice: a tongue on the proximal rolling surface of each joint runs in a groove of the
+  # distal one and keeps the joint aligned sideways (the paper notes misalignment under torsion).
+  tongue_width_mm: 2.0
+  tongue_height_mm: 0.8
+  clearance_mm: 0.25
+
+print:
+  material: PLA
+  density_g_cm3: 1.24             # PLA, suppliers' data sheets
+  min_wall_mm: 1.2                # design choice: three 0.4 mm extrusion widths
+
+skin:
+  material: Ecoflex 00-30         # paper section 2.1.3
+  density_g_cm3: 1.07             # Smooth-On's Ecoflex 00-30 data sheet
+
+mesh:
+  tolerance_mm: 0.05              # chordal deviation of exported STL
+  angular_tolerance_rad: 0.2

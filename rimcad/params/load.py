@@ -1,0 +1,224 @@
+"""YAML → :class:`HandSpec`, with one precise message per mistake.
+
+Every error names the file, the key path (``fingers.ring.width_mm.pip``), the value found and
+what is allowed, and is raised before anything is drawn or written.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import yaml
+
+from rimcad.errors import InputError
+from rimcad.params import rules
+from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, AlignmentSpec,
+                                  FingerSpec, HandSpec, JointSpec, MaterialSpec, MeshSpec,
+                                  NitinolSpec, TendonSpec)
+
+
+class _Reader:
+    """Typed access to a parsed YAML tree that reports the offending key path."""
+
+    def __init__(self, file: str):
+        self.file = file
+
+    def fail(self, path: str, message: str, value: object = None, allowed: str | None = None):
+        raise InputError(message, file=self.file, key=path or None, value=value, allowed=allowed)
+
+    def mapping(self, node: object, path: str, keys: tuple[str, ...],
+                optional: tuple[str, ...] = ()) -> dict:
+        if not isinstance(node, dict):
+            self.fail(path, "must be a mapping", node, f"a mapping with keys {list(keys)}")
+        unknown = [k for k in node if k not in keys and k not in optional]
+        if unknown:
+            where = f"{path}.{unknown[0]}" if path else str(unknown[0])
+            self.fail(where, "unknown key", None, f"one of {list(keys + optional)}")
+        missing = [k for k in keys if k not in node]
+        if missing:
+            where = f"{path}.{missing[0]}" if path else missing[0]
+            self.fail(where, "missing key", None, "the key must be given")
+        return node
+
+    def number(self, node: dict, key: str, path: str, lo: float | None = None,
+               hi: float | None = None, lo_open: bool = False, unit: str = "") -> float:
+        where = f"{path}.{key}" if path else key
+        value = node[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            self.fail(where, "must be a number", value, _bounds(lo, hi, lo_open, unit) or "a finite number")
+        if (lo is not None and (value < lo or (lo_open and value == lo))) or (hi is not None and value > hi):
+            self.fail(where, "out of range", value, _bounds(lo, hi, lo_open, unit))
+        return float(value)
+
+    def length(self, node: dict, key: str, path: str, hi: float | None = None) -> float:
+        return self.number(node, key, path, lo=0.0, hi=hi, lo_open=True, unit="mm")
+
+    def text(self, node: dict, key: str, path: str, choices: tuple[str, ...] | None = None) -> str:
+        where = f"{path}.{key}" if path else key
+        value = node[key]
+        if not isinstance(value, str) or not value.strip():
+            self.fail(where, "must be a non-empty string", value, "text" if not choices else f"one of {list(choices)}")
+        if choices and value not in choices:
+            self.fail(where, "invalid", value, f"one of {list(choices)}")
+        return value
+
+    def numbers(self, node: dict, key: str, path: str, count: int) -> tuple[float, ...]:
+        where = f"{path}.{key}" if path else key
+        value = node[key]
+        if not isinstance(value, list) or len(value) != count:
+            self.fail(where, f"must be a list of {count} numbers", value, f"[{', '.join(['number'] * count)}]")
+        return tuple(self.number({str(i): v}, str(i), where) for i, v in enumerate(value))
+
+
+def _bounds(lo, hi, lo_open, unit) -> str:
+    u = f" {unit}" if unit else ""
+    if lo is not None and hi is not None:
+        return f"{'>' if lo_open else '≥'} {lo:g}{u} and ≤ {hi:g}{u}"
+    if lo is not None:
+        return f"{'>' if lo_open else '≥'} {lo:g}{u}"
+    if hi is not None:
+        return f"≤ {hi:g}{u}"
+    return ""
+
+
+TOP_KEYS = ("name", "side", "joints", "fingers", "nitinol", "tendon", "alignment", "print", "skin", "mesh")
+
+
+def load_hand(path: str | Path) -> HandSpec:
+    """Read and validate a parameter file.
+
+    Raises:
+        InputError: the file is missing, unreadable, not YAML, or any value breaks a rule.
+    """
+    file = str(path)
+    p = Path(path)
+    if not p.exists():
+        raise InputError("parameter file does not exist", file=file,
+                         allowed="a readable YAML file, e.g. params/rim_hand.yaml")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the file: {exc}", file=file, allowed="a readable UTF-8 YAML file") from None
+    try:
+        tree = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise InputError(f"{where}malformed YAML: {problem}", file=file, allowed="valid YAML") from None
+    return parse_hand(tree, file)
+
+
+def parse_hand(tree: object, file: str = "<parameters>") -> HandSpec:
+    r = _Reader(file)
+    top = r.mapping(tree, "", TOP_KEYS)
+    name = r.text(top, "name", "")
+    if not all(c.isalnum() or c in "_-" for c in name):
+        r.fail("name", "must be letters, digits, '_' or '-' (it names the output folder)", name,
+               "e.g. rim_hand")
+    side = r.text(top, "side", "", SIDES)
+
+    jnode = r.mapping(top["joints"], "joints", FINGER_JOINTS)
+    joints = {}
+    for j in FINGER_JOINTS:
+        path = f"joints.{j}"
+        keys = ("rolling_radius_mm", "rom_deg") + (("coupling_radius_mm",) if j != "mcp" else ())
+        node = r.mapping(jnode[j], path, keys)
+        radius = r.length(node, "rolling_radius_mm", path)
+        human_max = rules.human_rom_max_deg(j)
+        lo, hi = r.numbers(node, "rom_deg", path, 2)
+        for value, label in ((lo, "0"), (hi, "1")):
+            if not 0.0 <= value <= human_max:
+                r.fail(f"{path}.rom_deg.{label}", "range of motion outside the human range (Table 6)",
+                       value, f"0 to {human_max:g} deg")
+        if hi <= lo:
+            r.fail(f"{path}.rom_deg", "the range must increase", [lo, hi], "[min, max] with min < max")
+        coupling = r.length(node, "coupling_radius_mm", path) if j != "mcp" else None
+        joints[j] = JointSpec(j, radius, (lo, hi), coupling)
+
+    fnode = r.mapping(top["fingers"], "fingers", FINGERS)
+    fingers = {f: _finger(r, fnode[f], f) for f in FINGERS}
+
+    path = "nitinol"
+    n = r.mapping(top[path], path, ("diameter_mm", "bore_clearance_mm", "youngs_modulus_gpa",
+                                     "crimp_sleeve_diameter_mm", "crimp_sleeve_length_mm",
+                                     "crimp_clearance_mm", "mcp_pair_spacing_mm", "free_end_length_mm"))
+    nitinol = NitinolSpec(
+        diameter_mm=r.length(n, "diameter_mm", path, hi=3.0),
+        bore_clearance_mm=r.length(n, "bore_clearance_mm", path, hi=1.0),
+        youngs_modulus_gpa=r.number(n, "youngs_modulus_gpa", path, lo=0.0, lo_open=True, hi=250.0, unit="GPa"),
+        crimp_sleeve_diameter_mm=r.length(n, "crimp_sleeve_diameter_mm", path),
+        crimp_sleeve_length_mm=r.length(n, "crimp_sleeve_length_mm", path),
+        crimp_clearance_mm=r.length(n, "crimp_clearance_mm", path, hi=1.0),
+        mcp_pair_spacing_mm=r.length(n, "mcp_pair_spacing_mm", path),
+        free_end_length_mm=r.length(n, "free_end_length_mm", path),
+    )
+    if nitinol.crimp_sleeve_diameter_mm <= nitinol.bore_diameter_mm:
+        r.fail("nitinol.crimp_sleeve_diameter_mm", "the crimp sleeve must be wider than the wire's bore",
+               nitinol.crimp_sleeve_diameter_mm, f"> {nitinol.bore_diameter_mm:g} mm")
+    if nitinol.mcp_pair_spacing_mm <= nitinol.bore_diameter_mm:
+        r.fail("nitinol.mcp_pair_spacing_mm", "the two MCP wires' bores would merge",
+               nitinol.mcp_pair_spacing_mm, f"> {nitinol.bore_diameter_mm:g} mm")
+
+    path = "tendon"
+    t = r.mapping(top[path], path, ("diameter_mm", "channel_clearance_mm", "exit_setback_mm",
+                                     "lumbrical_lateral_mm", "coupling_lateral_mm", "anchor_length_mm",
+                                     "knot_pocket_diameter_mm"))
+    tendon = TendonSpec(
+        diameter_mm=r.length(t, "diameter_mm", path, hi=3.0),
+        channel_clearance_mm=r.length(t, "channel_clearance_mm", path, hi=1.0),
+        exit_setback_mm=r.number(t, "exit_setback_mm", path, lo=0.0, unit="mm"),
+        lumbrical_lateral_mm=r.length(t, "lumbrical_lateral_mm", path),
+        coupling_lateral_mm=r.length(t, "coupling_lateral_mm", path),
+        anchor_length_mm=r.length(t, "anchor_length_mm", path),
+        knot_pocket_diameter_mm=r.length(t, "knot_pocket_diameter_mm", path),
+    )
+    if tendon.knot_pocket_diameter_mm <= tendon.channel_diameter_mm:
+        r.fail("tendon.knot_pocket_diameter_mm", "the knot pocket must be wider than the channel",
+               tendon.knot_pocket_diameter_mm, f"> {tendon.channel_diameter_mm:g} mm")
+
+    path = "alignment"
+    a = r.mapping(top[path], path, ("tongue_width_mm", "tongue_height_mm", "clearance_mm"))
+    alignment = AlignmentSpec(r.length(a, "tongue_width_mm", path), r.length(a, "tongue_height_mm", path),
+                              r.length(a, "clearance_mm", path, hi=1.0))
+
+    pr = r.mapping(top["print"], "print", ("material", "density_g_cm3", "min_wall_mm"))
+    print_material = MaterialSpec(r.text(pr, "material", "print"),
+                                  r.number(pr, "density_g_cm3", "print", lo=0.3, hi=8.0, unit="g/cm³"))
+    min_wall = r.number(pr, "min_wall_mm", "print", lo=0.4, hi=5.0, unit="mm")
+    sk = r.mapping(top["skin"], "skin", ("material", "density_g_cm3"))
+    skin = MaterialSpec(r.text(sk, "material", "skin"),
+                        r.number(sk, "density_g_cm3", "skin", lo=0.5, hi=3.0, unit="g/cm³"))
+    m = r.mapping(top["mesh"], "mesh", ("tolerance_mm", "angular_tolerance_rad"))
+    mesh = MeshSpec(r.number(m, "tolerance_mm", "mesh", lo=0.005, hi=1.0, unit="mm"),
+                    r.number(m, "angular_tolerance_rad", "mesh", lo=0.01, hi=1.0, unit="rad"))
+
+    spec = HandSpec(name=name, side=side, joints=joints, fingers=fingers, nitinol=nitinol,
+                    tendon=tendon, alignment=alignment, print_material=print_material,
+                    min_wall_mm=min_wall, skin_material=skin, mesh=mesh, source=file)
+    rules.check_hand(spec)
+    return spec
+
+
+def _finger(r: _Reader, node: object, finger: str) -> FingerSpec:
+    path = f"fingers.{finger}"
+    f = r.mapping(node, path, ("proximal_length_mm", "middle_length_mm", "distal_length_mm",
+                               "metacarpal_length_mm", "carpal_offset_mm", "base_mm", "splay_deg",
+                               "width_mm", "height_mm"))
+    sections = {}
+    for key in ("width_mm", "height_mm"):
+        s = r.mapping(f[key], f"{path}.{key}", STATIONS)
+        sections[key] = {st: r.length(s, st, f"{path}.{key}", hi=60.0) for st in STATIONS}
+    return FingerSpec(
+        name=finger,
+        proximal_length_mm=r.length(f, "proximal_length_mm", path, hi=150.0),
+        middle_length_mm=r.length(f, "middle_length_mm", path, hi=150.0),
+        distal_length_mm=r.length(f, "distal_length_mm", path, hi=150.0),
+        metacarpal_length_mm=r.length(f, "metacarpal_length_mm", path, hi=200.0),
+        carpal_offset_mm=r.number(f, "carpal_offset_mm", path, lo=0.0, hi=60.0, unit="mm"),
+        base_mm=r.numbers(f, "base_mm", path, 3),
+        splay_deg=r.number(f, "splay_deg", path, lo=-30.0, hi=30.0, unit="deg"),
+        width_mm=sections["width_mm"],
+        height_mm=sections["height_mm"],
+    )

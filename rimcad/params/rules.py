@@ -1,0 +1,117 @@
+"""Rules a hand must obey to be buildable, each with where its bound comes from.
+
+Bounds that are design choices say so; the paper's tables are read from :mod:`rimcad.data`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from rimcad import data
+from rimcad.errors import InputError
+
+# Segment proportions: the paper's premise is that they are consistent across people ([25] in the
+# paper, Table 1 shows them). Design choice: allow Table 1's extremes widened by 35 % either way,
+# enough for per-user hands, tight enough to catch a typo (a middle phalanx given in cm, say).
+RATIO_SLACK = 0.35
+# Metacarpal length over proximal phalanx: Table 5 gives 64.5 / 47.26 = 1.36 for the middle finger.
+# Design choice: 1.0 to 1.8.
+METACARPAL_RATIO_BOUNDS = (1.0, 1.8)
+# Design choice: a phalanx body (between its two rolling centres, or from the DIP centre to the
+# tip) shorter than this leaves no room for the tendon exits and the crimp pocket.
+MIN_BODY_MM = 6.0
+# Design choice: the rolling contact point may travel to within this distance of the palmar edge
+# of the rolling arc at full flexion (printed edges are not sharp).
+CONTACT_EDGE_MARGIN_MM = 0.5
+# Table 5: DIP turns theta_PIP/3 per rolling centre against theta_PIP/2 for the PIP, so
+# theta_DIP = 2/3 theta_PIP, the 3:2 coupling ([15] in the paper). Tolerance design choice.
+COUPLING_RATIO_TOLERANCE = 0.01
+
+
+def human_rom_max_deg(joint: str) -> float:
+    return float(data.row("table6_rom", "joint", joint)["human_max_deg"])
+
+
+def coupling_ratio() -> float:
+    """theta_DIP / theta_PIP from Table 5's factors."""
+    rows = {r["role"]: r for r in data.table("table5_dh_middle")}
+    return rows["dip_rolling_link"]["pip_factor"] / rows["pip_rolling_link"]["pip_factor"]
+
+
+def ratio_bounds() -> dict[str, tuple[float, float]]:
+    rows = data.table("table1_segments")
+    out = {}
+    for name, num, den in (("proximal/middle", "pip_mcp_mm", "dip_pip_mm"),
+                           ("middle/distal", "dip_pip_mm", "tip_dip_mm")):
+        values = [r[num] / r[den] for r in rows]
+        out[name] = (min(values) * (1 - RATIO_SLACK), max(values) * (1 + RATIO_SLACK))
+    return out
+
+
+def body_lengths_mm(spec, finger) -> dict[str, float]:
+    """Length of each phalanx between its rolling centres (the distal one: DIP centre to tip).
+
+    DESIGN.md section 2: segment length = proximal radius + body + distal radius.
+    """
+    j = spec.joints
+    return {
+        "proximal": finger.proximal_length_mm - j["mcp"].rolling_radius_mm - j["pip"].rolling_radius_mm,
+        "middle": finger.middle_length_mm - j["pip"].rolling_radius_mm - j["dip"].rolling_radius_mm,
+        "distal": finger.distal_length_mm - j["dip"].rolling_radius_mm,
+    }
+
+
+def _fail(spec, key, message, value, allowed):
+    raise InputError(message, file=spec.source, key=key, value=value, allowed=allowed)
+
+
+def check_hand(spec) -> None:
+    """Rules across values. Raises InputError naming the key to change."""
+    bounds = ratio_bounds()
+    for f in spec.fingers.values():
+        path = f"fingers.{f.name}"
+        for name, num, den, key in (("proximal/middle", f.proximal_length_mm, f.middle_length_mm, "middle_length_mm"),
+                                    ("middle/distal", f.middle_length_mm, f.distal_length_mm, "distal_length_mm")):
+            lo, hi = bounds[name]
+            if not lo <= num / den <= hi:
+                _fail(spec, f"{path}.{key}", f"the {name} length ratio {num / den:.2f} is outside anatomical bounds",
+                      getattr(f, key), f"a ratio between {lo:.2f} and {hi:.2f} (Table 1 ± {RATIO_SLACK:.0%})")
+        lo, hi = METACARPAL_RATIO_BOUNDS
+        ratio = f.metacarpal_length_mm / f.proximal_length_mm
+        if not lo <= ratio <= hi:
+            _fail(spec, f"{path}.metacarpal_length_mm",
+                  f"metacarpal/proximal ratio {ratio:.2f} is outside anatomical bounds", f.metacarpal_length_mm,
+                  f"{lo * f.proximal_length_mm:.1f} to {hi * f.proximal_length_mm:.1f} mm (ratio {lo}–{hi})")
+        for part, body in body_lengths_mm(spec, f).items():
+            if body < MIN_BODY_MM:
+                _fail(spec, f"{path}.{part}_length_mm",
+                      f"the {part} phalanx is too short for its rolling radii (body {body:.2f} mm)",
+                      getattr(f, f"{part}_length_mm"),
+                      f"at least the rolling radii plus {MIN_BODY_MM:g} mm")
+        for joint in ("mcp", "pip", "dip"):
+            js = spec.joints[joint]
+            h = f.height_mm[joint]
+            r = js.rolling_radius_mm
+            need = 2 * (r * math.sin(math.radians(js.rom_deg[1] / 2)) + CONTACT_EDGE_MARGIN_MM)
+            if not need <= h <= 2 * r:
+                _fail(spec, f"{path}.height_mm.{joint}",
+                      f"the {joint.upper()} section height must hold the rolling arc over the whole range "
+                      f"and not exceed the rolling circle", h, f"{need:.2f} to {2 * r:g} mm")
+            if f.width_mm[joint] < 4 * spec.min_wall_mm:
+                _fail(spec, f"{path}.width_mm.{joint}", "the joint is too narrow", f.width_mm[joint],
+                      f"≥ {4 * spec.min_wall_mm:g} mm (four minimum walls)")
+    pip, dip = spec.joints["pip"], spec.joints["dip"]
+    for js in (pip, dip):
+        limit = js.rolling_radius_mm - spec.tendon.diameter_mm / 2 - spec.alignment.tongue_height_mm
+        if js.coupling_radius_mm >= limit:
+            _fail(spec, f"joints.{js.name}.coupling_radius_mm", "the coupling groove would cut through the rolling surface",
+                  js.coupling_radius_mm, f"< {limit:.2f} mm")
+        if js.coupling_radius_mm <= spec.tendon.diameter_mm / 2:
+            _fail(spec, f"joints.{js.name}.coupling_radius_mm", "the coupling groove is smaller than the tendon",
+                  js.coupling_radius_mm, f"> {spec.tendon.diameter_mm / 2:g} mm")
+    want = coupling_ratio()
+    got = pip.coupling_radius_mm / dip.coupling_radius_mm
+    if abs(got / want - 1) > COUPLING_RATIO_TOLERANCE:
+        _fail(spec, "joints.dip.coupling_radius_mm",
+              f"PIP/DIP coupling radii ratio {got:.4f} does not give the 3:2 coupling (Table 5: θ_DIP = ⅔ θ_PIP)",
+              dip.coupling_radius_mm, f"{pip.coupling_radius_mm / want:.4f} mm (PIP radius × 3/2)")

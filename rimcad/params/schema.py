@@ -1,0 +1,119 @@
+"""The validated, frozen description of one hand: every dimension in mm, every angle in degrees.
+
+Everything downstream (skeleton, CAD, MJCF) reads a :class:`HandSpec`; nothing reads the YAML.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass
+
+FINGERS = ("index", "middle", "ring", "little")
+FINGER_JOINTS = ("mcp", "pip", "dip")
+# Stations along a ray where a section (width, height) is given: the metacarpal base, the three
+# joints (both parts meeting there share the section, so their rolling surfaces match) and the tip.
+STATIONS = ("base", "mcp", "pip", "dip", "tip")
+SIDES = ("right",)
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    name: str
+    rolling_radius_mm: float
+    rom_deg: tuple[float, float]
+    coupling_radius_mm: float | None  # tendon centreline radius of the PIP-DIP coupling groove
+
+
+@dataclass(frozen=True)
+class FingerSpec:
+    name: str
+    proximal_length_mm: float  # Table 1 PIP-MCP, contact point to contact point
+    middle_length_mm: float  # Table 1 DIP-PIP
+    distal_length_mm: float  # Table 1 TIP-DIP
+    metacarpal_length_mm: float  # base face to the MCP rolling centre
+    carpal_offset_mm: float  # DH frame 0 to the metacarpal base (Table 5 link 2)
+    base_mm: tuple[float, float, float]  # DH frame 0 in the hand frame
+    splay_deg: float  # turn of the ray about the hand's palmar axis, toward the thumb positive
+    width_mm: dict[str, float]
+    height_mm: dict[str, float]
+
+
+@dataclass(frozen=True)
+class NitinolSpec:
+    diameter_mm: float
+    bore_clearance_mm: float  # radial
+    youngs_modulus_gpa: float
+    crimp_sleeve_diameter_mm: float
+    crimp_sleeve_length_mm: float
+    crimp_clearance_mm: float  # radial, around the sleeve in its pocket
+    mcp_pair_spacing_mm: float  # centre to centre of the two MCP wires
+    free_end_length_mm: float  # sliding bore beyond the joint at the free end
+
+    @property
+    def bore_diameter_mm(self) -> float:
+        return self.diameter_mm + 2 * self.bore_clearance_mm
+
+
+@dataclass(frozen=True)
+class TendonSpec:
+    diameter_mm: float
+    channel_clearance_mm: float  # radial
+    exit_setback_mm: float  # palmar exit behind the rolling centre, so the tendon clears the contact
+    lumbrical_lateral_mm: float
+    coupling_lateral_mm: float
+    anchor_length_mm: float  # straight run into the anchoring part before the tendon turns to its knot
+    knot_pocket_diameter_mm: float
+
+    @property
+    def channel_diameter_mm(self) -> float:
+        return self.diameter_mm + 2 * self.channel_clearance_mm
+
+
+@dataclass(frozen=True)
+class AlignmentSpec:
+    tongue_width_mm: float
+    tongue_height_mm: float
+    clearance_mm: float
+
+
+@dataclass(frozen=True)
+class MaterialSpec:
+    name: str
+    density_g_cm3: float
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    tolerance_mm: float
+    angular_tolerance_rad: float
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    name: str
+    side: str
+    joints: dict[str, JointSpec]
+    fingers: dict[str, FingerSpec]
+    nitinol: NitinolSpec
+    tendon: TendonSpec
+    alignment: AlignmentSpec
+    print_material: MaterialSpec
+    min_wall_mm: float
+    skin_material: MaterialSpec
+    mesh: MeshSpec
+    source: str = dataclasses.field(default="", compare=False)
+
+    def to_dict(self) -> dict:
+        data = dataclasses.asdict(self)
+        data.pop("source")
+        return data
+
+    def sha256(self) -> str:
+        """Hash of the resolved parameters (not of the file's text or comments)."""
+        return hashlib.sha256(canonical_json(self.to_dict()).encode()).hexdigest()
+
+
+def canonical_json(data: object) -> str:
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), default=list)

@@ -1,0 +1,372 @@
+"""One finger ray: metacarpal and three phalanges with rolling MCP, PIP and DIP joints.
+
+Everything here follows the physical chain of Table 5 (read translate-then-turn, see
+``rimcad/data/table5_dh_middle.csv``): the metacarpal is fixed; each rolling joint is two centres
+2r apart, each turning half the joint angle; theta_DIP = 2/3 theta_PIP. The features (Nitinol
+bores, tendon channels, coupling grooves) are laid out here, in part frames, so that the CAD
+channels and the simulation's tendon sites are the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rimcad.params import rules
+from rimcad.params.schema import FingerSpec, HandSpec
+from rimcad.skeleton.frames import apply, craig_chain, rot_y, rot_z, translate
+from rimcad.skeleton.parts import Band, Feature, Groove, PartGeometry, RollingEnd
+from rimcad.skeleton.rolling import joint_transform
+
+SEGMENTS = ("metacarpal", "proximal", "middle", "distal")
+# The segment whose distal end carries each joint's proximal rolling surface.
+JOINT_SEGMENTS = {"mcp": ("metacarpal", "proximal"), "pip": ("proximal", "middle"), "dip": ("middle", "distal")}
+# Design choice: a coupling groove reaches this far past the arc the tendon needs at full range.
+GROOVE_MARGIN_DEG = 10.0
+# Design choice: largest angle step when a groove arc is written as a polyline (chord error
+# 2.25 mm × (1 − cos 5°) = 0.009 mm).
+ARC_STEP_DEG = 10.0
+
+
+@dataclass(frozen=True)
+class FingerSkeleton:
+    name: str
+    base: np.ndarray  # DH frame 0 in the hand frame
+    parts: dict[str, PartGeometry]
+    radii_mm: dict[str, float]  # rolling radius per joint
+    coupling_radii_mm: dict[str, float]
+    rom_deg: dict[str, tuple[float, float]]
+    carpal_offset_mm: float
+    metacarpal_length_mm: float
+    body_mm: dict[str, float]
+    dip_per_pip: float
+
+    # -- kinematics -----------------------------------------------------------------------
+    def chain_rows(self, mcp_rad: float, pip_rad: float) -> list[tuple[float, float]]:
+        """Table 5's rows (a_mm, theta_rad) for this finger at a pose."""
+        dip = self.dip_per_pip * pip_rad
+        r = self.radii_mm
+        return [(0.0, 0.0), (self.carpal_offset_mm, 0.0), (self.metacarpal_length_mm, mcp_rad / 2),
+                (2 * r["mcp"], mcp_rad / 2), (self.body_mm["proximal"], pip_rad / 2), (2 * r["pip"], pip_rad / 2),
+                (self.body_mm["middle"], dip / 2), (2 * r["dip"], dip / 2), (self.body_mm["distal"], 0.0)]
+
+    def part_poses(self, mcp_rad: float = 0.0, pip_rad: float = 0.0) -> dict[str, np.ndarray]:
+        """Each part's frame in the finger's DH frame 0."""
+        dip = self.dip_per_pip * pip_rad
+        r = self.radii_mm
+        meta = translate(self.carpal_offset_mm)
+        prox = meta @ translate(self.metacarpal_length_mm) @ joint_transform(r["mcp"], mcp_rad)
+        mid = prox @ translate(self.body_mm["proximal"]) @ joint_transform(r["pip"], pip_rad)
+        dist = mid @ translate(self.body_mm["middle"]) @ joint_transform(r["dip"], dip)
+        return {"metacarpal": meta, "proximal": prox, "middle": mid, "distal": dist}
+
+    def tip(self, mcp_rad: float = 0.0, pip_rad: float = 0.0) -> np.ndarray:
+        """The fingertip point in the finger's DH frame 0."""
+        return craig_chain(self.chain_rows(mcp_rad, pip_rad))[:3, 3].copy()
+
+    def in_hand(self, points) -> np.ndarray:
+        return apply(self.base, points)
+
+    # -- paths ----------------------------------------------------------------------------
+    def path(self, names: list[tuple[str, str]], mcp_rad: float = 0.0, pip_rad: float = 0.0) -> np.ndarray:
+        """Waypoints of features (segment, feature name) in order, in DH frame 0 at a pose."""
+        poses = self.part_poses(mcp_rad, pip_rad)
+        return np.vstack([apply(poses[seg], self.parts[seg].feature(feat).array()) for seg, feat in names])
+
+    def tendon_waypoints(self, tendon: str, mcp_rad: float = 0.0, pip_rad: float = 0.0) -> np.ndarray:
+        """Flexion or lumbrical tendon, from the metacarpal base to its anchor."""
+        return self.path(TENDON_ROUTES[tendon], mcp_rad, pip_rad)
+
+    def nitinol_paths(self, mcp_rad: float = 0.0, pip_rad: float = 0.0) -> dict[str, np.ndarray]:
+        """Centre lines of the Nitinol wires from the fixed (crimped) end to the free end."""
+        return {name: self.path(route, mcp_rad, pip_rad) for name, route in NITINOL_ROUTES.items()}
+
+    def coupling_length(self, pip_rad: float, key: str = "pos") -> tuple[float, list[float]]:
+        """Length of one PIP–DIP coupling tendon at a PIP angle (DIP follows), and its wraps.
+
+        The tendon is taut from its anchor in the proximal phalanx to its anchor in the distal
+        one: straight channel runs fixed in the parts, and at each joint an arc on each inner
+        circle (from where the channel meets the circle to the common tangent) plus the tangent
+        between the two circles. A wrap below zero would mean the tendon leaves its groove, so
+        the groove no longer acts as a pulley and the 3:2 coupling is lost.
+        """
+        poses = self.part_poses(0.0, pip_rad)
+        P = self.parts
+        runs = {"proximal": P["proximal"].feature(f"coupling_anchor_{key}").array()[:2],
+                "middle": P["middle"].feature(f"coupling_{key}").array()[:3],
+                "distal": P["distal"].feature(f"coupling_anchor_{key}").array()[-3:-1]}
+        length = sum(float(np.sum(np.linalg.norm(np.diff(r, axis=0), axis=1))) for r in runs.values())
+        far = {("pip", "a"): runs["proximal"][0], ("pip", "b"): runs["middle"][0],
+               ("dip", "a"): runs["middle"][2], ("dip", "b"): runs["distal"][0]}
+        wraps = []
+        for joint, dorsal in (("pip", True), ("dip", False)):
+            seg_a, seg_b = JOINT_SEGMENTS[joint]
+            rr = self.coupling_radii_mm[joint]
+            ca = apply(poses[seg_a], [P[seg_a].length_mm, 0.0, 0.0])
+            cb = apply(poses[seg_b], [0.0, 0.0, 0.0])
+            u = (cb - ca) / np.linalg.norm(cb - ca)
+            n = np.array([-u[1], u[0], 0.0]) * (-1.0 if dorsal else 1.0)
+            ta, tb = ca + rr * n, cb + rr * n
+            fa = apply(poses[seg_a], far[(joint, "a")]) - ca
+            fb = apply(poses[seg_b], far[(joint, "b")]) - cb
+            if dorsal:  # opening side: the tendon runs anticlockwise over both circles
+                wa, wb = _signed_angle(fa, ta - ca), _signed_angle(tb - cb, fb)
+            else:  # closing side: clockwise
+                wa, wb = _signed_angle(ta - ca, fa), _signed_angle(fb, tb - cb)
+            wraps += [wa, wb]
+            length += float(np.linalg.norm(tb - ta)) + rr * (wa + wb)
+        return length, wraps
+
+
+def _signed_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle from a to b about +z, in (-π, π]."""
+    return math.atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1])
+
+
+TENDON_ROUTES = {
+    "flexion": [("metacarpal", "flexion"), ("proximal", "flexion"), ("middle", "flexion_anchor")],
+    "lumbrical": [("metacarpal", "lumbrical"), ("proximal", "lumbrical_anchor")],
+}
+NITINOL_ROUTES = {
+    # Fixed-free (section 2.2.2): crimped at the distal part, sliding in the proximal one.
+    "pip_dip": [("distal", "nitinol_fixed"), ("middle", "nitinol_through"), ("proximal", "nitinol_free")],
+    "mcp_pos": [("proximal", "nitinol_fixed_pos"), ("metacarpal", "nitinol_free_pos")],
+    "mcp_neg": [("proximal", "nitinol_fixed_neg"), ("metacarpal", "nitinol_free_neg")],
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# Layout of one finger's parts
+
+
+def build_finger(spec: HandSpec, finger: FingerSpec) -> FingerSkeleton:
+    j = spec.joints
+    body = rules.body_lengths_mm(spec, finger)
+    radii = {k: v.rolling_radius_mm for k, v in j.items()}
+    coupling = {k: v.coupling_radius_mm for k, v in j.items() if v.coupling_radius_mm}
+    layout = _Layout(spec, finger, radii, coupling, body)
+    parts = {seg: layout.part(seg) for seg in SEGMENTS}
+    bx, by, bz = finger.base_mm
+    # Splay turns the ray in the palm plane (about the palmar axis y), positive toward the thumb (+z).
+    base = translate(bx, by, bz) @ rot_y(-math.radians(finger.splay_deg))
+    return FingerSkeleton(
+        name=finger.name, base=base, parts=parts, radii_mm=radii, coupling_radii_mm=coupling,
+        rom_deg={k: v.rom_deg for k, v in j.items()}, carpal_offset_mm=finger.carpal_offset_mm,
+        metacarpal_length_mm=finger.metacarpal_length_mm, body_mm=body, dip_per_pip=rules.coupling_ratio())
+
+
+class _Layout:
+    """Places every feature of one finger's parts from the parameters."""
+
+    def __init__(self, spec: HandSpec, finger: FingerSpec, radii, coupling, body):
+        self.spec, self.f, self.r, self.rr, self.body = spec, finger, radii, coupling, body
+        self.ch = spec.tendon.channel_diameter_mm
+        self.wall = spec.min_wall_mm
+        self.lengths = {"metacarpal": finger.metacarpal_length_mm, "proximal": body["proximal"],
+                        "middle": body["middle"], "distal": body["distal"]}
+        self.stations = {"metacarpal": ("base", "mcp"), "proximal": ("mcp", "pip"),
+                         "middle": ("pip", "dip"), "distal": ("dip", "tip")}
+
+    # ---- outline
+    def part(self, seg: str) -> PartGeometry:
+        p0, p1 = self.stations[seg]
+        length = self.lengths[seg]
+        prox = None if seg == "metacarpal" else self.rolling_end(p0, 0.0, -1)
+        dist = None if seg == "distal" else self.rolling_end(p1, length, +1)
+        shell = PartGeometry(
+            name=f"{self.f.name}_{seg}", finger=self.f.name, segment=seg, length_mm=length,
+            proximal_end=prox, distal_end=dist,
+            width_mm=(self.f.width_mm[p0], self.f.width_mm[p1]),
+            height_mm=(self.f.height_mm[p0], self.f.height_mm[p1]))
+        features, grooves = getattr(self, f"features_{seg}")(shell)
+        return PartGeometry(**{**shell.__dict__, "features": tuple(features), "grooves": tuple(grooves)})
+
+    def rolling_end(self, joint: str, centre_x: float, direction: int) -> RollingEnd:
+        """Bands across the width: a tongue on the proximal part's surface, its groove on the
+        distal part's, plain rolling surface elsewhere (equal radii, eq. 2)."""
+        a = self.spec.alignment
+        r = self.r[joint]
+        half_w = self.f.width_mm[joint] / 2
+        carries_tongue = direction > 0  # the joint's proximal part
+        half = a.tongue_width_mm / 2 if carries_tongue else a.tongue_width_mm / 2 + a.clearance_mm
+        middle = r + a.tongue_height_mm if carries_tongue else r - a.tongue_height_mm - a.clearance_mm
+        # Outer bands run past the width so a tapering plan outline trims them, never a gap.
+        edge = half_w + 5.0
+        bands = (Band(-edge, -half, r), Band(-half, half, middle), Band(half, edge, r))
+        return RollingEnd(joint=joint, centre_x_mm=centre_x, direction=direction, radius_mm=r, bands=bands)
+
+    # ---- shared feature makers
+    def run_height(self, part: PartGeometry) -> float:
+        """Palmar offset of a tendon's straight run inside a part: as palmar as the wall allows."""
+        return min(part.height_mm) / 2 - self.wall - self.ch / 2
+
+    def mouth(self, part: PartGeometry, at_distal: bool, z: float) -> tuple[tuple, tuple]:
+        """A palmar tendon exit set back behind the rolling centre, and the point where its slant
+        joins the straight run. Behind the centre, the tendon crosses the joint palmar of the
+        rolling contact at every angle, so its moment arm never changes sign."""
+        s = self.spec.tendon.exit_setback_mm
+        x = part.length_mm - s if at_distal else s
+        y = float(part.half_height(x))
+        e = self.run_height(part)
+        k = 2 * (y - e)  # slant about 27° to the axis
+        inner = x - k if at_distal else x + k
+        return (x, y, z), (inner, e, z)
+
+    def anchor(self, part: PartGeometry, name: str, start: list, direction: tuple | None, exit_to: str,
+               param: str):
+        """A tendon run that ends at a face in a knot pocket: ``exit_to`` is "+z"/"-z" (the side
+        faces) or "palmar" (straight down to the palmar face, keeping the tendon in its plane).
+
+        With a ``direction``, the run first continues ``tendon.anchor_length_mm`` straight on
+        (a coupling tendon must leave its circle tangentially); without one it turns at once
+        (a tendon arriving up its exit slant is already straight).
+        """
+        t = self.spec.tendon
+        p = np.asarray(start[-1], dtype=float)
+        if direction is None:
+            turn, start = p, start[:-1]
+        else:
+            d = np.asarray(direction, dtype=float)
+            turn = p + t.anchor_length_mm * d / np.linalg.norm(d)
+        depth = t.knot_pocket_diameter_mm / 2
+        x, y, z = map(float, turn)
+        if exit_to == "palmar":
+            end = (x, float(part.half_height(x)), z)
+            knot_in = (x, end[1] - depth, z)
+        else:
+            side = 1.0 if exit_to == "+z" else -1.0
+            end = (x, y, float(part.half_width(x)) * side)
+            knot_in = (x, y, end[2] - side * depth)
+        channel = Feature(name, "tendon_channel", tuple(map(tuple, start)) + ((x, y, z), end),
+                          self.ch, param, open_start=True, open_end=True, joins=(f"{name}_knot",))
+        knot = Feature(f"{name}_knot", "knot_pocket", (knot_in, end), t.knot_pocket_diameter_mm,
+                       "tendon.knot_pocket_diameter_mm", open_end=True, joins=(name,))
+        return [channel, knot]
+
+    def bore(self, name: str, points, open_start=False, open_end=False, joins=()) -> Feature:
+        return Feature(name, "nitinol_bore", tuple(points), self.spec.nitinol.bore_diameter_mm,
+                       "nitinol.bore_clearance_mm", open_start, open_end, joins=joins)
+
+    def crimp(self, name: str, x0: float, z: float, towards: int) -> list[Feature]:
+        """Bore from the joint into a crimp-sleeve pocket: the wire's fixed end (section 2.2.2)."""
+        n = self.spec.nitinol
+        length = n.crimp_sleeve_length_mm + 2 * n.crimp_clearance_mm
+        x1 = x0 + towards * length
+        return [Feature(f"{name}_pocket", "crimp_pocket", ((x0, 0.0, z), (x1, 0.0, z)),
+                        n.crimp_sleeve_diameter_mm + 2 * n.crimp_clearance_mm, "nitinol.crimp_sleeve_diameter_mm",
+                        slot_to_dorsal=True, joins=(name,))]
+
+    def end_x(self, part: PartGeometry, at_distal: bool, z: float) -> float:
+        """Where the axis line at height 0 and lateral z leaves the rolling end."""
+        end = part.distal_end if at_distal else part.proximal_end
+        radius = next(b.radius_mm for b in end.bands if b.z0_mm <= z <= b.z1_mm)
+        return end.centre_x_mm + end.direction * radius
+
+    def coupling_groove(self, joint: str, centre_x: float, z: float, a0: float, a1: float) -> Groove:
+        t = self.spec.tendon
+        return Groove(name=f"coupling_{joint}_{'pos' if z > 0 else 'neg'}", centre_x_mm=centre_x, z_mm=z,
+                      inner_radius_mm=self.rr[joint] - t.diameter_mm / 2, outer_radius_mm=self.r[joint] + 2.0,
+                      angle0_deg=a0, angle1_deg=a1, width_mm=self.ch)
+
+    # ---- per segment
+    def features_metacarpal(self, part):
+        n = self.spec.nitinol
+        L = part.length_mm
+        feats = []
+        for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
+            tip = self.end_x(part, True, z)
+            # Free end: the wire slides here (fixed-free, section 2.2.2). Listed joint-first.
+            feats.append(self.bore(f"nitinol_free_{key}", [(tip, 0.0, z), (tip - n.free_end_length_mm, 0.0, z)],
+                                   open_start=True))
+        e = self.run_height(part)
+        for name, z in (("flexion", 0.0), ("lumbrical", self.spec.tendon.lumbrical_lateral_mm)):
+            mouth, inner = self.mouth(part, True, z)
+            feats.append(Feature(name, "tendon_channel", ((0.0, e, z), inner, mouth), self.ch,
+                                 f"tendon.{'lumbrical_lateral_mm' if z else 'channel_clearance_mm'}",
+                                 open_start=True, open_end=True))
+        return feats, []
+
+    def features_proximal(self, part):
+        n, t = self.spec.nitinol, self.spec.tendon
+        L = part.length_mm
+        feats, grooves = [], []
+        for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
+            x0 = self.wall
+            pocket_end = x0 + n.crimp_sleeve_length_mm + 2 * n.crimp_clearance_mm
+            feats.append(self.bore(f"nitinol_fixed_{key}", [(pocket_end, 0.0, z), (x0, 0.0, z),
+                                                           (self.end_x(part, False, z), 0.0, z)],
+                                   open_end=True, joins=(f"nitinol_fixed_{key}_pocket",)))
+            feats += self.crimp(f"nitinol_fixed_{key}", x0, z, +1)
+        tip = self.end_x(part, True, 0.0)
+        feats.append(self.bore("nitinol_free", [(tip, 0.0, 0.0), (tip - n.free_end_length_mm, 0.0, 0.0)],
+                               open_start=True))
+        m0, i0 = self.mouth(part, False, 0.0)
+        m1, i1 = self.mouth(part, True, 0.0)
+        feats.append(Feature("flexion", "tendon_channel", (m0, i0, i1, m1), self.ch, "tendon.exit_setback_mm",
+                             open_start=True, open_end=True))
+        zl = t.lumbrical_lateral_mm
+        m0, i0 = self.mouth(part, False, zl)
+        feats += self.anchor(part, "lumbrical_anchor", [m0, i0], None, "+z", "tendon.lumbrical_lateral_mm")
+        rr = self.rr["pip"]
+        for key, z in (("pos", t.coupling_lateral_mm), ("neg", -t.coupling_lateral_mm)):
+            # Leaves the PIP circle's dorsal point heading proximally; wraps onto the cap as PIP flexes.
+            feats += self.anchor(part, f"coupling_anchor_{key}", [(L, -rr, z)], (-1.0, 0.0, 0.0),
+                                 "+z" if z > 0 else "-z", "tendon.coupling_lateral_mm")
+            grooves.append(self.coupling_groove("pip", L, z, -90.0 - 5.0, 90.0))
+        return feats, grooves
+
+    def features_middle(self, part):
+        t = self.spec.tendon
+        L = part.length_mm
+        feats, grooves = [], []
+        x0 = self.end_x(part, False, 0.0)
+        x1 = self.end_x(part, True, 0.0)
+        feats.append(self.bore("nitinol_through", [(x1, 0.0, 0.0), (x0, 0.0, 0.0)], open_start=True, open_end=True))
+        m0, i0 = self.mouth(part, False, 0.0)
+        feats += self.anchor(part, "flexion_anchor", [m0, i0], None, "palmar", "tendon.exit_setback_mm")
+        rp, rd = self.rr["pip"], self.rr["dip"]
+        # The tendon must meet the DIP circle on the body side far enough round that it still
+        # wraps at full DIP flexion: the palmar tangent point moves theta/2 into the body.
+        gamma = math.radians(90.0 + self.dip_max() / 2 + GROOVE_MARGIN_DEG)
+        t_d = np.array([L + rd * math.cos(gamma), rd * math.sin(gamma)])
+        d = np.array([-math.sin(gamma), math.cos(gamma)])  # proximal and dorsal
+        s = (t_d[1] + rp) / -d[1]
+        kink = t_d + s * d
+        for key, z in (("pos", t.coupling_lateral_mm), ("neg", -t.coupling_lateral_mm)):
+            arc = _arc(L, 0.0, rd, math.degrees(gamma), 90.0, z)
+            pts = ((0.0, -rp, z), (float(kink[0]), -rp, z), (float(t_d[0]), float(t_d[1]), z)) + arc[1:]
+            feats.append(Feature(f"coupling_{key}", "tendon_channel", pts, self.ch, "tendon.coupling_lateral_mm",
+                                 open_start=True, open_end=True))
+            grooves.append(self.coupling_groove("pip", 0.0, z, 90.0, 270.0 + 5.0))
+            grooves.append(self.coupling_groove("dip", L, z, -90.0, math.degrees(gamma)))
+        return feats, grooves
+
+    def features_distal(self, part):
+        t, n = self.spec.tendon, self.spec.nitinol
+        feats, grooves = [], []
+        x0 = self.wall
+        pocket_end = x0 + n.crimp_sleeve_length_mm + 2 * n.crimp_clearance_mm
+        feats.append(self.bore("nitinol_fixed", [(pocket_end, 0.0, 0.0), (x0, 0.0, 0.0),
+                                                 (self.end_x(part, False, 0.0), 0.0, 0.0)],
+                               open_end=True, joins=("nitinol_fixed_pocket",)))
+        feats += self.crimp("nitinol_fixed", x0, 0.0, +1)
+        rd = self.rr["dip"]
+        gamma = math.radians(90.0 - self.dip_max() / 2 - GROOVE_MARGIN_DEG)
+        for key, z in (("pos", t.coupling_lateral_mm), ("neg", -t.coupling_lateral_mm)):
+            arc = _arc(0.0, 0.0, rd, 90.0, math.degrees(gamma), z)
+            direction = (math.sin(gamma), -math.cos(gamma), 0.0)  # distal and dorsal, tangent
+            feats += self.anchor(part, f"coupling_anchor_{key}", list(arc), direction, "+z" if z > 0 else "-z",
+                                 "tendon.coupling_lateral_mm")
+            grooves.append(self.coupling_groove("dip", 0.0, z, math.degrees(gamma), 270.0))
+        return feats, grooves
+
+    def dip_max(self) -> float:
+        return self.spec.joints["dip"].rom_deg[1]
+
+
+def _arc(cx: float, cy: float, radius: float, a0_deg: float, a1_deg: float, z: float) -> tuple:
+    steps = max(1, math.ceil(abs(a1_deg - a0_deg) / ARC_STEP_DEG))
+    angles = np.radians(np.linspace(a0_deg, a1_deg, steps + 1))
+    return tuple((float(cx + radius * math.cos(a)), float(cy + radius * math.sin(a)), z) for a in angles)

@@ -1,0 +1,92 @@
+"""Minimum-wall checks on the laid-out features, before anything is drawn.
+
+A bore or channel must keep ``print.min_wall_mm`` to the outer surface and to every other
+feature it is not meant to meet. Sections are treated as the rectangle width × height at each x
+(the printed outline is exactly that between the rolling ends).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rimcad.errors import InputError
+from rimcad.skeleton.parts import Feature, PartGeometry
+
+SAMPLE_STEP_MM = 0.25
+
+
+def _samples(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points every SAMPLE_STEP_MM along a polyline, and their arc length from the start."""
+    out, s = [points[:1]], [np.zeros(1)]
+    total = 0.0
+    for a, b in zip(points[:-1], points[1:]):
+        seg = float(np.linalg.norm(b - a))
+        n = max(1, int(np.ceil(seg / SAMPLE_STEP_MM)))
+        t = np.linspace(0, 1, n + 1)[1:, None]
+        out.append(a + t * (b - a))
+        s.append(total + t[:, 0] * seg)
+        total += seg
+    return np.vstack(out), np.concatenate(s)
+
+
+def _cloud(f: Feature, part: PartGeometry) -> np.ndarray:
+    pts, _ = _samples(f.array())
+    if not f.slot_to_dorsal:
+        return pts
+    # A crimp pocket is open to the dorsal face: sample the slot up to the surface.
+    layers = [pts]
+    top = float(np.max(part.half_height(pts[:, 0])))
+    for dy in np.arange(SAMPLE_STEP_MM, top + SAMPLE_STEP_MM, SAMPLE_STEP_MM):
+        layers.append(pts - [0.0, dy, 0.0])
+    return np.vstack(layers)
+
+
+def _value(spec, key: str):
+    node = spec
+    for k in key.split("."):
+        node = getattr(node, "print_material" if k == "print" else k)
+    return node
+
+
+def check_part(spec, part: PartGeometry) -> None:
+    wall = spec.min_wall_mm
+    for f in part.features:
+        if f.kind in ("knot_pocket",) or f.slot_to_dorsal:
+            continue
+        pts, _ = _samples(f.array())
+        body = (pts[:, 0] >= 0.0) & (pts[:, 0] <= part.length_mm)
+        r = f.diameter_mm / 2
+        my = np.where(body, part.half_height(pts[:, 0]) - np.abs(pts[:, 1]) - r, np.inf)
+        mz = np.where(body, part.half_width(pts[:, 0]) - np.abs(pts[:, 2]) - r, np.inf)
+        ok = np.minimum(my, mz) >= wall - 1e-9
+        keep = np.ones(len(pts), dtype=bool)
+        # An open end breaks through the surface on purpose: its mouth is the stretch from the
+        # end up to the first point that has the full wall.
+        if f.open_start and ok.any():
+            keep[:int(np.argmax(ok))] = False
+        if f.open_end and ok.any():
+            keep[len(ok) - int(np.argmax(ok[::-1])):] = False
+        if not keep.any():
+            continue
+        my, mz = my[keep], mz[keep]
+        worst = float(min(my.min(), mz.min()))
+        if worst < wall - 1e-9:
+            face = "palmar/dorsal face" if my.min() <= mz.min() else "side face"
+            raise InputError(f"{part.name}: {f.name} leaves {max(worst, 0):.2f} mm of wall to the {face}, "
+                             f"less than print.min_wall_mm = {wall:g}", file=spec.source, key=f.param,
+                             value=_value(spec, f.param), allowed="a value that keeps the minimum wall, "
+                             "or larger sections (fingers.*.width_mm / height_mm)")
+    clouds = {f.name: _cloud(f, part) for f in part.features if f.kind != "knot_pocket"}
+    feats = [f for f in part.features if f.kind != "knot_pocket"]
+    for i, f in enumerate(feats):
+        for g in feats[i + 1:]:
+            if g.name in f.joins or f.name in g.joins:
+                continue
+            a, b = clouds[f.name], clouds[g.name]
+            d = np.min(np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2))
+            gap = float(d - f.diameter_mm / 2 - g.diameter_mm / 2)
+            if gap < wall - 1e-9:
+                raise InputError(f"{part.name}: {f.name} and {g.name} are {max(gap, 0):.2f} mm apart, "
+                                 f"less than print.min_wall_mm = {wall:g}", file=spec.source, key=g.param,
+                                 value=_value(spec, g.param), allowed="a value that keeps the minimum wall "
+                                 "between features")
