@@ -188,12 +188,11 @@ class _Layout:
         distal part's, plain rolling surface elsewhere (equal radii, eq. 2)."""
         a = self.spec.alignment
         r = self.r[joint]
-        half_w = self.f.width_mm[joint] / 2
         carries_tongue = direction > 0  # the joint's proximal part
         half = a.tongue_width_mm / 2 if carries_tongue else a.tongue_width_mm / 2 + a.clearance_mm
         middle = r + a.tongue_height_mm if carries_tongue else r - a.tongue_height_mm - a.clearance_mm
-        # Outer bands run past the width so a tapering plan outline trims them, never a gap.
-        edge = half_w + 5.0
+        # Outer bands run past any width so the plan outline trims them, never leaving a gap.
+        edge = 100.0
         bands = (Band(-edge, -half, r), Band(-half, half, middle), Band(half, edge, r))
         return RollingEnd(joint=joint, centre_x_mm=centre_x, direction=direction, radius_mm=r, bands=bands)
 

@@ -1,0 +1,5 @@
+import sys
+
+from rimcad.cli import main
+
+sys.exit(main())

@@ -1,0 +1,206 @@
+"""The build: parameters → skeleton → part files and a manifest, with a cache and workers.
+
+Each part's cache key is the hash of exactly what shapes it (its skeleton geometry, the mesh
+settings and the CAD code), so changing one finger rebuilds that finger's parts only. The
+output folder is the cache: a part whose key and file hashes match the previous manifest is
+kept as it is, and a build that changes nothing never imports the CAD kernel.
+
+New files are staged in a hidden folder and moved into place only when every part has been
+made, so an interrupted build leaves the previous good output intact.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import json
+import multiprocessing
+import os
+import shutil
+import time
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from rimcad import __version__
+from rimcad.atomic import write_text
+from rimcad.errors import InputError
+from rimcad.params import load_hand
+from rimcad.params.schema import HandSpec, canonical_json
+from rimcad.skeleton import Skeleton, build_skeleton
+
+MANIFEST = "manifest.json"
+RESOLVED = "params.resolved.json"
+FORMATS = ("step", "stl")
+STAGING = ".staging"
+
+
+@dataclass
+class BuildResult:
+    spec: HandSpec
+    out_dir: Path
+    molds_dir: Path
+    manifest: dict
+    built: list[str] = field(default_factory=list)
+    cached: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+    part_seconds: dict[str, float] = field(default_factory=dict)
+
+
+def cad_code_digest() -> str:
+    """Hash of the CAD package's source: editing how parts are drawn invalidates the cache."""
+    h = hashlib.sha256()
+    pkg = resources.files("rimcad.cad")
+    for entry in sorted(pkg.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".py"):
+            h.update(entry.name.encode())
+            h.update(entry.read_bytes())
+    return h.hexdigest()
+
+
+def output_dirs(spec: HandSpec, root: str | Path | None) -> tuple[Path, Path]:
+    base = Path(root) if root is not None else Path.cwd()
+    return base / "out" / spec.name, base / "molds" / spec.name
+
+
+def _sha256(path: Path) -> str | None:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except FileNotFoundError:
+        return None
+
+
+def _previous(out_dir: Path) -> dict[str, dict]:
+    try:
+        manifest = json.loads((out_dir / MANIFEST).read_text(encoding="utf-8"))
+        return {a["name"]: a for a in manifest.get("artifacts", [])}
+    except (FileNotFoundError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def _reusable(entry: dict | None, key: str, out_dir: Path) -> bool:
+    if not entry or entry.get("cache_key") != key:
+        return False
+    return all(_sha256(out_dir / rel) == entry.get("sha256", {}).get(fmt)
+               for fmt, rel in entry.get("files", {}).items())
+
+
+def prepare(params: str | Path) -> Skeleton:
+    """Load, validate and lay out the hand; raises InputError before anything is written."""
+    return build_skeleton(load_hand(params))
+
+
+def build(params: str | Path, root: str | Path | None = None, jobs: int | None = None,
+          reporter=None) -> BuildResult:
+    """Build every part of the hand described by ``params``.
+
+    Args:
+        params: the parameter file.
+        root: folder that receives ``out/<hand>/`` and ``molds/<hand>/`` (default: the
+            working directory).
+        jobs: worker processes (default: the number of CPUs).
+        reporter: an object with ``start(total)``, ``advance(name, cached)`` and ``stop()``
+            for progress display, or None.
+    """
+    t0 = time.perf_counter()
+    if jobs is not None and jobs < 1:
+        raise InputError("must be at least 1", key="--jobs", value=jobs, allowed="a positive integer")
+    skeleton = prepare(params)
+    spec = skeleton.spec
+    out_dir, molds_dir = output_dirs(spec, root)
+    code = cad_code_digest()
+    previous = _previous(out_dir)
+    parts = skeleton.parts()
+    plan = []
+    for part in parts:
+        key = hashlib.sha256(canonical_json({"part": part.digest(), "mesh": spec.mesh.__dict__, "code": code})
+                             .encode()).hexdigest()
+        files = {fmt: f"parts/{part.name}.{fmt}" for fmt in FORMATS}
+        plan.append((part, key, files, _reusable(previous.get(part.name), key, out_dir)))
+
+    staging = out_dir / STAGING
+    if staging.exists():
+        shutil.rmtree(staging)  # left by an interrupted build; never part of the output
+    results: dict[str, dict] = {}
+    todo = [(p, k, f) for p, k, f, reuse in plan if not reuse]
+    if reporter:
+        reporter.start(len(plan))
+        for p, _, _, reuse in plan:
+            if reuse:
+                reporter.advance(p.name, cached=True)
+    try:
+        if todo:
+            staging.mkdir(parents=True, exist_ok=True)
+            tasks = [(p, spec.mesh, {fmt: staging / rel for fmt, rel in f.items()}) for p, _, f in todo]
+            workers = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
+            if workers == 1:
+                from rimcad.workers import run_part
+                for task in tasks:
+                    name, res = run_part(task)
+                    results[name] = res
+                    if reporter:
+                        reporter.advance(name, cached=False)
+            else:
+                # spawn, not fork: a forked OCCT process can deadlock in its thread pool.
+                ctx = multiprocessing.get_context("spawn")
+                from rimcad.workers import run_part
+                with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                    for name, res in pool.map(run_part, tasks):
+                        results[name] = res
+                        if reporter:
+                            reporter.advance(name, cached=False)
+    finally:
+        if reporter:
+            reporter.stop()
+    # Every part is made: move the staged files into place, then write the manifest.
+    for part, _, files in todo:
+        for rel in files.values():
+            target = out_dir / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(staging / rel, target)
+    if staging.exists():
+        shutil.rmtree(staging)
+
+    artifacts = []
+    density = spec.print_material.density_g_cm3
+    for part, key, files, reuse in plan:
+        old = previous.get(part.name, {})
+        res = results.get(part.name)
+        volume = res["volume_mm3"] if res else old["volume_mm3"]
+        artifacts.append({
+            "name": part.name,
+            "kind": "part",
+            "finger": part.finger,
+            "segment": part.segment,
+            "files": files,
+            "sha256": res["sha256"] if res else old["sha256"],
+            "volume_mm3": round(volume, 3),
+            "mass_g": round(volume * density / 1000.0, 3),
+            "material": spec.print_material.name,
+            "watertight": res["watertight"] if res else old["watertight"],
+            "triangles": res["triangles"] if res else old["triangles"],
+            "cache_key": key,
+        })
+    manifest = {
+        "hand": spec.name,
+        "side": spec.side,
+        "params_sha256": spec.sha256(),
+        "params_file": RESOLVED,
+        "rimcad_version": __version__,
+        "artifacts": artifacts,
+        "totals": {"parts": len(artifacts),
+                   "volume_mm3": round(sum(a["volume_mm3"] for a in artifacts), 3),
+                   "mass_g": round(sum(a["mass_g"] for a in artifacts), 3)},
+    }
+    # Files a previous build listed that this one does not are stale: remove them.
+    listed = {rel for a in artifacts for rel in a["files"].values()}
+    for entry in previous.values():
+        for rel in entry.get("files", {}).values():
+            if rel not in listed and (out_dir / rel).is_file():
+                (out_dir / rel).unlink()
+    write_text(out_dir / RESOLVED, json.dumps(spec.to_dict(), indent=2, sort_keys=True) + "\n")
+    write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    return BuildResult(spec, out_dir, molds_dir, manifest,
+                       built=[p.name for p, _, _ in todo], cached=[p.name for p, _, _, r in plan if r],
+                       seconds=time.perf_counter() - t0,
+                       part_seconds={n: r["seconds"]["total"] for n, r in results.items()})

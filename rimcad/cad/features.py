@@ -1,0 +1,78 @@
+"""Cutters for the features the skeleton lays out: Nitinol bores, tendon channels, crimp and
+knot pockets, coupling grooves. Each feature is written once and used by every part."""
+
+from __future__ import annotations
+
+import math
+
+import cadquery as cq
+import numpy as np
+
+from rimcad.skeleton.parts import Feature, Groove, PartGeometry
+
+# An open end is carried this far past the surface so the cut breaks cleanly through.
+BREAKOUT_MM = 1.5
+
+
+def _cylinder(a: np.ndarray, b: np.ndarray, radius: float) -> cq.Solid:
+    d = b - a
+    return cq.Solid.makeCylinder(radius, float(np.linalg.norm(d)), cq.Vector(*a), cq.Vector(*d))
+
+
+def polyline_cutter(f: Feature) -> list[cq.Solid]:
+    """Cylinders along the polyline. Interior ends run on by r·tan(kink/2), which closes the
+    outer corner of each bend without a sphere (sphere poles mesh badly)."""
+    pts = f.array()
+    r = f.diameter_mm / 2
+    n = len(pts) - 1
+    dirs = [(pts[i + 1] - pts[i]) / np.linalg.norm(pts[i + 1] - pts[i]) for i in range(n)]
+    out = []
+    for i in range(n):
+        a, b = pts[i].copy(), pts[i + 1].copy()
+        if i == 0:
+            a -= dirs[i] * (BREAKOUT_MM if f.open_start else 0.0)
+        else:
+            kink = math.acos(float(np.clip(np.dot(dirs[i - 1], dirs[i]), -1, 1)))
+            a -= dirs[i] * r * math.tan(min(kink, 2.6) / 2)
+        if i == n - 1:
+            b += dirs[i] * (BREAKOUT_MM if f.open_end else 0.0)
+        else:
+            kink = math.acos(float(np.clip(np.dot(dirs[i], dirs[i + 1]), -1, 1)))
+            b += dirs[i] * r * math.tan(min(kink, 2.6) / 2)
+        out.append(_cylinder(a, b, r))
+    return out
+
+
+def crimp_pocket_cutter(f: Feature, part: PartGeometry) -> list[cq.Solid]:
+    """The sleeve's bed along the wire and a slot above it to the dorsal face, so the crimped
+    sleeve drops in from the back of the finger."""
+    a, b = f.array()
+    r = f.diameter_mm / 2
+    top = float(max(part.height_mm)) / 2 + BREAKOUT_MM
+    length = float(b[0] - a[0])
+    slot = cq.Solid.makeBox(abs(length), top, 2 * r,
+                            cq.Vector(min(a[0], b[0]), -top, a[2] - r))
+    return [_cylinder(a, b, r), slot]
+
+
+def groove_cutter(g: Groove) -> cq.Solid:
+    a0, a1 = math.radians(g.angle0_deg), math.radians(g.angle1_deg)
+    mid = (a0 + a1) / 2
+    ri, ro = g.inner_radius_mm, g.outer_radius_mm
+    cx = g.centre_x_mm
+
+    def at(radius, ang):
+        return (cx + radius * math.cos(ang), radius * math.sin(ang))
+
+    sk = (cq.Workplane("XY").moveTo(*at(ri, a0)).lineTo(*at(ro, a0))
+          .threePointArc(at(ro, mid), at(ro, a1)).lineTo(*at(ri, a1))
+          .threePointArc(at(ri, mid), at(ri, a0)).close())
+    return sk.extrude(g.width_mm).translate((0, 0, g.z_mm - g.width_mm / 2)).val()
+
+
+def cutters(part: PartGeometry) -> list[cq.Solid]:
+    out: list[cq.Solid] = []
+    for f in part.features:
+        out += crimp_pocket_cutter(f, part) if f.slot_to_dorsal else polyline_cutter(f)
+    out += [groove_cutter(g) for g in part.grooves]
+    return out

@@ -1,0 +1,61 @@
+"""Command line: arguments → pipeline → exit code (0 ok, 1 a check failed, 2 bad input)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from rimcad.errors import RimcadError
+from rimcad.params import DEFAULT_PARAMS
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # bad arguments: exit 2 with one line, as for bad parameters
+        self.print_usage(sys.stderr)
+        print(f"rimcad: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="rimcad", description="Parametric CAD and fabrication generator for the RIM Hand.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    b = sub.add_parser("build", help="build every part of a hand (STEP, STL) and its manifest")
+    b.add_argument("params", nargs="?", default=DEFAULT_PARAMS, help=f"parameter file (default {DEFAULT_PARAMS})")
+    b.add_argument("--out", metavar="DIR", help="put out/<hand>/ and molds/<hand>/ under DIR (default: here)")
+    b.add_argument("--jobs", type=int, metavar="N", help="worker processes (default: number of CPUs)")
+    b.add_argument("--quiet", action="store_true", help="no progress display")
+    c = sub.add_parser("check", help="validate a build folder (out/<hand>/); exit 1 on a failure")
+    c.add_argument("dir", help="a build folder holding manifest.json")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "build":
+            from rimcad.report import print_summary, progress
+
+            from rimcad.build import build
+
+            reporter = None if args.quiet else progress()
+            result = build(args.params, root=args.out, jobs=args.jobs, reporter=reporter)
+            print_summary(result)
+            return 0
+        if args.command == "check":
+            from rimcad.check import check_build, print_report
+
+            report = check_build(Path(args.dir))
+            print_report(report)
+            return 0 if report.ok else 1
+    except RimcadError as exc:
+        print(f"rimcad: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("rimcad: interrupted; the previous output is left as it was", file=sys.stderr)
+        return 130
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

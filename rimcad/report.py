@@ -1,0 +1,48 @@
+"""What a person sees: build progress and the summary table."""
+
+from __future__ import annotations
+
+import sys
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+
+class _Progress:
+    def __init__(self):
+        self._p = Progress(TextColumn("[bold]building"), BarColumn(), MofNCompleteColumn(),
+                           TextColumn("{task.description}"), TimeElapsedColumn(),
+                           console=Console(stderr=True), transient=False)
+        self._task = None
+
+    def start(self, total: int):
+        self._p.start()
+        self._task = self._p.add_task("", total=total)
+
+    def advance(self, name: str, cached: bool):
+        self._p.update(self._task, advance=1, description=f"{name}{' (cached)' if cached else ''}")
+
+    def stop(self):
+        self._p.stop()
+
+
+def progress() -> _Progress:
+    return _Progress()
+
+
+def print_summary(result) -> None:
+    console = Console(file=sys.stdout, width=100)
+    m = result.manifest
+    table = Table(title=f"{m['hand']}: {len(result.built)} built, {len(result.cached)} cached, "
+                        f"{result.seconds:.1f} s")
+    for col in ("part", "volume mm³", "mass g", "triangles", "status"):
+        table.add_column(col, justify="left" if col in ("part", "status") else "right")
+    for a in m["artifacts"]:
+        status = "cached" if a["name"] in result.cached else f"built {result.part_seconds.get(a['name'], 0):.2f} s"
+        table.add_row(a["name"], f"{a['volume_mm3']:.1f}", f"{a['mass_g']:.2f}", str(a["triangles"]), status)
+    t = m["totals"]
+    table.add_row(f"total ({t['parts']} parts)", f"{t['volume_mm3']:.1f}", f"{t['mass_g']:.2f}", "", "", style="bold")
+    console.print(table)
+    console.print(f"output: {result.out_dir} (manifest.json, parts/*.step, parts/*.stl); "
+                  f"material {result.spec.print_material.name} at {result.spec.print_material.density_g_cm3} g/cm³")

@@ -1,0 +1,15 @@
+"""Entry points for build worker processes.
+
+Kept free of CAD imports at module level, so the parent process of a build never loads the
+kernel (a no-op rebuild stays fast, and the workers are never forked from a process that ran
+OCCT, which deadlocks in its thread pool).
+"""
+
+from __future__ import annotations
+
+
+def run_part(args: tuple) -> tuple[str, dict]:
+    from rimcad.cad.artifact import build_part
+
+    part, mesh, files = args
+    return part.name, build_part(part, mesh, files)
