@@ -20,27 +20,21 @@ def _cylinder(a: np.ndarray, b: np.ndarray, radius: float) -> cq.Solid:
 
 
 def polyline_cutter(f: Feature) -> list[cq.Solid]:
-    """Cylinders along the polyline. Interior ends run on by r·tan(kink/2), which closes the
-    outer corner of each bend without a sphere (sphere poles mesh badly)."""
-    pts = f.array()
-    r = f.diameter_mm / 2
-    n = len(pts) - 1
-    dirs = [(pts[i + 1] - pts[i]) / np.linalg.norm(pts[i + 1] - pts[i]) for i in range(n)]
-    out = []
-    for i in range(n):
-        a, b = pts[i].copy(), pts[i + 1].copy()
-        if i == 0:
-            a -= dirs[i] * (BREAKOUT_MM if f.open_start else 0.0)
-        else:
-            kink = math.acos(float(np.clip(np.dot(dirs[i - 1], dirs[i]), -1, 1)))
-            a -= dirs[i] * r * math.tan(min(kink, 2.6) / 2)
-        if i == n - 1:
-            b += dirs[i] * (BREAKOUT_MM if f.open_end else 0.0)
-        else:
-            kink = math.acos(float(np.clip(np.dot(dirs[i], dirs[i + 1]), -1, 1)))
-            b += dirs[i] * r * math.tan(min(kink, 2.6) / 2)
-        out.append(_cylinder(a, b, r))
-    return out
+    """A circle swept along the polyline with rounded corners: one continuous solid per
+    channel. (Overlapping cylinders per segment left sliver faces at the bends whose meshes
+    did not close.)"""
+    pts = f.array().copy()
+    first = (pts[1] - pts[0]) / np.linalg.norm(pts[1] - pts[0])
+    last = (pts[-1] - pts[-2]) / np.linalg.norm(pts[-1] - pts[-2])
+    if f.open_start:
+        pts[0] -= first * BREAKOUT_MM
+    if f.open_end:
+        pts[-1] += last * BREAKOUT_MM
+    if len(pts) == 2:
+        return [_cylinder(pts[0], pts[1], f.diameter_mm / 2)]
+    path = cq.Wire.makePolygon([cq.Vector(*p) for p in pts])
+    circle = cq.Wire.makeCircle(f.diameter_mm / 2, cq.Vector(*pts[0]), cq.Vector(*first))
+    return [cq.Solid.sweep(circle, [], path, makeSolid=True, isFrenet=False, transitionMode="round")]
 
 
 def crimp_pocket_cutter(f: Feature, part: PartGeometry) -> list[cq.Solid]:

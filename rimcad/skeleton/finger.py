@@ -25,9 +25,6 @@ SEGMENTS = ("metacarpal", "proximal", "middle", "distal")
 JOINT_SEGMENTS = {"mcp": ("metacarpal", "proximal"), "pip": ("proximal", "middle"), "dip": ("middle", "distal")}
 # Design choice: a coupling groove reaches this far past the arc the tendon needs at full range.
 GROOVE_MARGIN_DEG = 10.0
-# Design choice: largest angle step when a groove arc is written as a polyline (chord error
-# 2.25 mm × (1 − cos 5°) = 0.009 mm).
-ARC_STEP_DEG = 10.0
 
 
 @dataclass(frozen=True)
@@ -96,7 +93,7 @@ class FingerSkeleton:
         P = self.parts
         runs = {"proximal": P["proximal"].feature(f"coupling_anchor_{key}").array()[:2],
                 "middle": P["middle"].feature(f"coupling_{key}").array()[:3],
-                "distal": P["distal"].feature(f"coupling_anchor_{key}").array()[-3:-1]}
+                "distal": P["distal"].feature(f"coupling_anchor_{key}").array()[:2]}
         length = sum(float(np.sum(np.linalg.norm(np.diff(r, axis=0), axis=1))) for r in runs.values())
         far = {("pip", "a"): runs["proximal"][0], ("pip", "b"): runs["middle"][0],
                ("dip", "a"): runs["middle"][2], ("dip", "b"): runs["distal"][0]}
@@ -334,8 +331,9 @@ class _Layout:
         s = (t_d[1] + rp) / -d[1]
         kink = t_d + s * d
         for key, z in (("pos", t.coupling_lateral_mm), ("neg", -t.coupling_lateral_mm)):
-            arc = _arc(L, 0.0, rd, math.degrees(gamma), 90.0, z)
-            pts = ((0.0, -rp, z), (float(kink[0]), -rp, z), (float(t_d[0]), float(t_d[1]), z)) + arc[1:]
+            # Straight runs only: from where the tendon meets the DIP circle round to the joint it
+            # lies in the groove, which is cut as a sector about the rolling centre.
+            pts = ((0.0, -rp, z), (float(kink[0]), -rp, z), (float(t_d[0]), float(t_d[1]), z))
             feats.append(Feature(f"coupling_{key}", "tendon_channel", pts, self.ch, "tendon.coupling_lateral_mm",
                                  open_start=True, open_end=True))
             grooves.append(self.coupling_groove("pip", 0.0, z, 90.0, 270.0 + 5.0))
@@ -354,9 +352,10 @@ class _Layout:
         rd = self.rr["dip"]
         gamma = math.radians(90.0 - self.dip_max() / 2 - GROOVE_MARGIN_DEG)
         for key, z in (("pos", t.coupling_lateral_mm), ("neg", -t.coupling_lateral_mm)):
-            arc = _arc(0.0, 0.0, rd, 90.0, math.degrees(gamma), z)
+            # The tendon lies in the groove from the joint round to gamma, then leaves tangentially.
+            start = (rd * math.cos(gamma), rd * math.sin(gamma), z)
             direction = (math.sin(gamma), -math.cos(gamma), 0.0)  # distal and dorsal, tangent
-            feats += self.anchor(part, f"coupling_anchor_{key}", list(arc), direction, "+z" if z > 0 else "-z",
+            feats += self.anchor(part, f"coupling_anchor_{key}", [start], direction, "+z" if z > 0 else "-z",
                                  "tendon.coupling_lateral_mm")
             grooves.append(self.coupling_groove("dip", 0.0, z, math.degrees(gamma), 270.0))
         return feats, grooves
@@ -364,8 +363,3 @@ class _Layout:
     def dip_max(self) -> float:
         return self.spec.joints["dip"].rom_deg[1]
 
-
-def _arc(cx: float, cy: float, radius: float, a0_deg: float, a1_deg: float, z: float) -> tuple:
-    steps = max(1, math.ceil(abs(a1_deg - a0_deg) / ARC_STEP_DEG))
-    angles = np.radians(np.linspace(a0_deg, a1_deg, steps + 1))
-    return tuple((float(cx + radius * math.cos(a)), float(cy + radius * math.sin(a)), z) for a in angles)

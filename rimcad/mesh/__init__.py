@@ -1,0 +1,1 @@
+"""Meshes: welding tessellations, validity, open channels, interference. No CAD kernel here."""

@@ -1,0 +1,131 @@
+"""Bad parameter files, shared by test_params.py (library) and test_cli_input_errors.py (CLI).
+
+Each case writes one bad input into a folder and says which key path the error must name
+(None for problems with the file as a whole: missing, unreadable, not YAML, not a mapping) and,
+where the message must quote it, the value found.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+import yaml
+
+DEFAULT_PARAMS = Path(__file__).resolve().parents[1] / "params" / "rim_hand.yaml"
+# Not the default file's name, so finding it in a message cannot be an accident.
+VARIANT_NAME = "my_hand.yaml"
+
+
+def default_tree() -> dict:
+    """The default parameter file, parsed."""
+    return yaml.safe_load(DEFAULT_PARAMS.read_text(encoding="utf-8"))
+
+
+def write_variant(folder: Path, edit: Callable[[dict], None], name: str = VARIANT_NAME) -> Path:
+    """Write the default parameter file with ``edit`` applied to its tree; return the new file."""
+    tree = default_tree()
+    edit(tree)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / name
+    path.write_text(yaml.safe_dump(tree, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    return path
+
+
+def set_key(dotted: str, value: object) -> Callable[[dict], None]:
+    """An edit that sets (or adds) ``a.b.c`` to ``value``."""
+    *parents, last = dotted.split(".")
+
+    def edit(tree: dict) -> None:
+        node = tree
+        for k in parents:
+            node = node[k]
+        node[last] = value
+
+    return edit
+
+
+def delete_key(dotted: str) -> Callable[[dict], None]:
+    """An edit that removes ``a.b.c``."""
+    *parents, last = dotted.split(".")
+
+    def edit(tree: dict) -> None:
+        node = tree
+        for k in parents:
+            node = node[k]
+        del node[last]
+
+    return edit
+
+
+def variant(edit: Callable[[dict], None]) -> Callable[[Path], Path]:
+    return lambda folder: write_variant(folder, edit)
+
+
+def raw_file(content: bytes) -> Callable[[Path], Path]:
+    """A file with exactly these bytes (for inputs yaml.safe_dump cannot produce)."""
+    def make(folder: Path) -> Path:
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / VARIANT_NAME
+        path.write_bytes(content)
+        return path
+    return make
+
+
+def missing_file(folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / "no_such_hand.yaml"
+
+
+def directory(folder: Path) -> Path:
+    path = folder / VARIANT_NAME  # named like a parameter file, but a folder
+    path.mkdir(parents=True)
+    return path
+
+
+class BadInput(NamedTuple):
+    id: str
+    make: Callable[[Path], Path]  # writes the bad input into a folder, returns the path to pass
+    key: str | None  # key path the error must name; None: the file as a whole is at fault
+    got: object = None  # value the error must quote as found; None: no value to quote
+
+
+BAD_INPUTS: list[BadInput] = [
+    # Schema: keys and types.
+    BadInput("unknown-key", variant(set_key("fingers.index.colour", "red")), "fingers.index.colour"),
+    BadInput("missing-key", variant(delete_key("nitinol.diameter_mm")), "nitinol.diameter_mm"),
+    BadInput("wrong-type", variant(set_key("joints.pip.rolling_radius_mm", "six")),
+             "joints.pip.rolling_radius_mm", "six"),
+    BadInput("zero-length", variant(set_key("fingers.ring.middle_length_mm", 0)),
+             "fingers.ring.middle_length_mm", 0),
+    BadInput("negative-length", variant(set_key("fingers.ring.middle_length_mm", -25.21)),
+             "fingers.ring.middle_length_mm", -25.21),
+    # Rules across values (rimcad.params.rules).
+    BadInput("ratio-given-in-cm", variant(set_key("fingers.middle.middle_length_mm", 2.747)),
+             "fingers.middle.middle_length_mm", 2.747),
+    BadInput("height-below-rolling-arc", variant(set_key("fingers.index.height_mm.pip", 5)),
+             "fingers.index.height_mm.pip", 5.0),
+    BadInput("coupling-breaks-3-2", variant(set_key("joints.dip.coupling_radius_mm", 2.0)),
+             "joints.dip.coupling_radius_mm", 2.0),
+    BadInput("coupling-cuts-rolling-surface", variant(set_key("joints.dip.coupling_radius_mm", 3.0)),
+             "joints.dip.coupling_radius_mm", 3.0),
+    BadInput("rom-beyond-human", variant(set_key("joints.dip.rom_deg", [0, 95])),
+             "joints.dip.rom_deg.1", 95.0),
+    BadInput("rom-decreasing", variant(set_key("joints.dip.rom_deg", [60, 30])),
+             "joints.dip.rom_deg", [60.0, 30.0]),
+    # A 3 mm minimum wall is caught by the "four minimum walls across a joint" rule, which names
+    # the first joint width that is too narrow (the index DIP, 10 mm < 12 mm).
+    BadInput("min-wall-too-thick", variant(set_key("print.min_wall_mm", 3.0)),
+             "fingers.index.width_mm.dip", 10.0),
+    # Caught only when the skeleton lays out the channels (rimcad.skeleton.walls).
+    BadInput("channel-leaves-thin-wall", variant(set_key("tendon.lumbrical_lateral_mm", 6.5)),
+             "tendon.lumbrical_lateral_mm", 6.5),
+    # The file as a whole.
+    BadInput("malformed-yaml", raw_file(b"name: [unclosed\n"), None),
+    BadInput("empty-file", raw_file(b""), None),
+    BadInput("missing-file", missing_file, None),
+    BadInput("directory-not-file", directory, None),
+    BadInput("invalid-utf8", raw_file(b"name: rim_\xff\xfehand\nside: right\n"), None),
+]
+
+BAD_INPUT_IDS = [case.id for case in BAD_INPUTS]
