@@ -22,15 +22,17 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+import yaml
+
 from rimcad import __version__
 from rimcad.atomic import write_text
 from rimcad.errors import InputError
-from rimcad.params import load_hand
+from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.skeleton import Skeleton, build_skeleton
 
 MANIFEST = "manifest.json"
-RESOLVED = "params.resolved.json"
+RESOLVED = "params.resolved.yaml"
 FORMATS = ("step", "stl")
 STAGING = ".staging"
 
@@ -198,7 +200,8 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
         for rel in entry.get("files", {}).values():
             if rel not in listed and (out_dir / rel).is_file():
                 (out_dir / rel).unlink()
-    write_text(out_dir / RESOLVED, json.dumps(spec.to_dict(), indent=2, sort_keys=True) + "\n")
+    header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
+    write_text(out_dir / RESOLVED, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
     write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return BuildResult(spec, out_dir, molds_dir, manifest,
                        built=[p.name for p, _, _ in todo], cached=[p.name for p, _, _, r in plan if r],

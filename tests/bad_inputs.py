@@ -87,7 +87,7 @@ class BadInput(NamedTuple):
     id: str
     make: Callable[[Path], Path]  # writes the bad input into a folder, returns the path to pass
     key: str | None  # key path the error must name; None: the file as a whole is at fault
-    got: object = None  # value the error must quote as found; None: no value to quote
+    got: object = None  # value found, exactly as the message quotes it (its repr); None: none quoted
 
 
 BAD_INPUTS: list[BadInput] = [

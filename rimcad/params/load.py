@@ -222,3 +222,30 @@ def _finger(r: _Reader, node: object, finger: str) -> FingerSpec:
         width_mm=sections["width_mm"],
         height_mm=sections["height_mm"],
     )
+
+
+def dump_hand(spec: HandSpec) -> dict:
+    """The parameter tree of a spec, in the YAML file's own layout: ``parse_hand`` reads it
+    back to an equal spec. A build writes it beside its manifest."""
+    def finger(f: FingerSpec) -> dict:
+        return {"proximal_length_mm": f.proximal_length_mm, "middle_length_mm": f.middle_length_mm,
+                "distal_length_mm": f.distal_length_mm, "metacarpal_length_mm": f.metacarpal_length_mm,
+                "carpal_offset_mm": f.carpal_offset_mm, "base_mm": list(f.base_mm), "splay_deg": f.splay_deg,
+                "width_mm": dict(f.width_mm), "height_mm": dict(f.height_mm)}
+
+    joints = {}
+    for name, j in spec.joints.items():
+        joints[name] = {"rolling_radius_mm": j.rolling_radius_mm, "rom_deg": list(j.rom_deg)}
+        if j.coupling_radius_mm is not None:
+            joints[name]["coupling_radius_mm"] = j.coupling_radius_mm
+    return {
+        "name": spec.name, "side": spec.side, "joints": joints,
+        "fingers": {name: finger(f) for name, f in spec.fingers.items()},
+        "nitinol": {k: getattr(spec.nitinol, k) for k in NitinolSpec.__dataclass_fields__},
+        "tendon": {k: getattr(spec.tendon, k) for k in TendonSpec.__dataclass_fields__},
+        "alignment": {k: getattr(spec.alignment, k) for k in AlignmentSpec.__dataclass_fields__},
+        "print": {"material": spec.print_material.name, "density_g_cm3": spec.print_material.density_g_cm3,
+                  "min_wall_mm": spec.min_wall_mm},
+        "skin": {"material": spec.skin_material.name, "density_g_cm3": spec.skin_material.density_g_cm3},
+        "mesh": {"tolerance_mm": spec.mesh.tolerance_mm, "angular_tolerance_rad": spec.mesh.angular_tolerance_rad},
+    }

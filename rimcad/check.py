@@ -1,0 +1,107 @@
+"""`rimcad check DIR`: validate a build folder against its manifest and its own parameters."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from rimcad.build import MANIFEST
+from rimcad.errors import InputError
+from rimcad.mesh.channels import check_features
+from rimcad.mesh.interference import check_interference
+from rimcad.mesh.validity import Finding, check_mesh, load_stl, to_manifold
+from rimcad.params import load_hand
+from rimcad.skeleton import build_skeleton
+
+
+@dataclass
+class Report:
+    folder: Path
+    findings: list[Finding] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return bool(self.findings) and all(f.ok for f in self.findings)
+
+    @property
+    def failures(self) -> list[Finding]:
+        return [f for f in self.findings if not f.ok]
+
+
+def check_build(folder: Path) -> Report:
+    """Every check on a build folder. Raises InputError if it is not a build folder."""
+    folder = Path(folder)
+    path = folder / MANIFEST
+    if not path.is_file():
+        raise InputError("not a build folder: no manifest.json", file=str(folder),
+                         allowed="a folder written by rimcad build, e.g. out/rim_hand")
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+        params_file = folder / manifest["params_file"]
+        artifacts = manifest["artifacts"]
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"unreadable manifest: {exc}", file=str(path), allowed="a manifest written by rimcad build")
+    report = Report(folder)
+    add = report.findings.append
+    skeleton = build_skeleton(load_hand(params_file))
+    add(Finding("manifest", "parameters match", skeleton.spec.sha256() == manifest.get("params_sha256"),
+                f"{params_file.name} hashes to the manifest's params_sha256"))
+    expected = {p.name: p for p in skeleton.parts()}
+    listed = {a["name"]: a for a in artifacts if a.get("kind") == "part"}
+    missing = sorted(set(expected) - set(listed))
+    add(Finding("manifest", "every part listed", not missing,
+                f"{len(listed)} of {len(expected)} parts" + (f"; missing {missing}" if missing else "")))
+    meshes = {}
+    for name, entry in listed.items():
+        for fmt, rel in entry["files"].items():
+            f = folder / rel
+            if not f.is_file():
+                add(Finding(name, f"{fmt} file present", False, f"{rel} is missing"))
+                continue
+            digest = hashlib.sha256(f.read_bytes()).hexdigest()
+            add(Finding(name, f"{fmt} file unchanged", digest == entry.get("sha256", {}).get(fmt),
+                        f"{rel} matches the manifest's sha256"))
+        stl = folder / entry["files"].get("stl", "")
+        if not stl.is_file():
+            continue
+        mesh = load_stl(stl)
+        found = check_mesh(name, mesh, entry.get("volume_mm3"))
+        report.findings += found
+        if all(x.ok for x in found) and name in expected:
+            meshes[name] = to_manifold(mesh)
+            report.findings += check_features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
+    if set(meshes) == set(expected):
+        report.findings += check_interference(skeleton, meshes)
+    else:
+        add(Finding("hand", "interference across the ROM", False, "skipped: some part meshes are missing or invalid"))
+    return report
+
+
+def print_report(report: Report, file=None) -> None:
+    console = Console(file=file or sys.stdout, width=120)
+    fails = report.failures
+    shown = fails if fails else []
+    if shown:
+        table = Table(title=f"{len(fails)} failed check(s) in {report.folder}")
+        for col in ("artifact", "check", "detail"):
+            table.add_column(col)
+        for f in shown:
+            table.add_row(f.artifact, f.check, f.detail)
+        console.print(table)
+    by_check: dict[str, list[Finding]] = {}
+    for f in report.findings:
+        key = f.check.split(" ")[0] if f.check.split(" ")[0] in {"nitinol_bore", "tendon_channel", "crimp_pocket",
+                                                                  "knot_pocket", "groove"} else f.check
+        by_check.setdefault(key, []).append(f)
+    summary = Table(title=f"rimcad check {report.folder}: {'PASS' if report.ok else 'FAIL'}")
+    for col in ("check", "passed", "failed"):
+        summary.add_column(col, justify="left" if col == "check" else "right")
+    for key, items in by_check.items():
+        summary.add_row(key, str(sum(f.ok for f in items)), str(sum(not f.ok for f in items)))
+    console.print(summary)

@@ -1,0 +1,72 @@
+"""Do parts interpenetrate at poses across the range of motion?
+
+Parts are placed by the skeleton's own chain (the same frames the MJCF will use) and every
+pair in a finger, and every pair across neighbouring fingers, is intersected. Convex rolling
+arcs are tessellated inside the true surface, so two parts in rolling contact meet at a line
+and intersect in (numerically) nothing; anything above :data:`OVERLAP_MM3` is a collision.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import manifold3d
+import numpy as np
+
+from rimcad.mesh.validity import Finding
+from rimcad.skeleton import SEGMENTS, Skeleton
+
+OVERLAP_MM3 = 0.01
+POSE_STEPS = 7  # samples per joint across its range, ends included: every 15° for 0–90°
+
+
+def pose_grid(skeleton: Skeleton, steps: int = POSE_STEPS) -> list[tuple[float, float]]:
+    """(theta_MCP, theta_PIP) in radians over both joints' ranges; DIP follows PIP."""
+    j = skeleton.spec.joints
+    mcp = np.linspace(*np.radians(j["mcp"].rom_deg), steps)
+    pip = np.linspace(*np.radians(j["pip"].rom_deg), steps)
+    return [(float(a), float(b)) for a in mcp for b in pip]
+
+
+def _placed(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold], pose) -> dict[str, manifold3d.Manifold]:
+    out = {}
+    for finger in skeleton.fingers.values():
+        poses = finger.part_poses(*pose)
+        for seg in SEGMENTS:
+            name = finger.parts[seg].name
+            t = finger.base @ poses[seg]
+            out[name] = meshes[name].transform(t[:3, :])
+    return out
+
+
+def _boxes_touch(a: manifold3d.Manifold, b: manifold3d.Manifold) -> bool:
+    ba, bb = np.asarray(a.bounding_box()), np.asarray(b.bounding_box())
+    return bool(np.all(ba[:3] <= bb[3:]) and np.all(bb[:3] <= ba[3:]))
+
+
+def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold],
+                       poses: list[tuple[float, float]] | None = None) -> list[Finding]:
+    poses = poses if poses is not None else pose_grid(skeleton)
+    names = list(skeleton.fingers)
+    pairs = []
+    for finger in skeleton.fingers.values():
+        pairs += list(itertools.combinations([finger.parts[s].name for s in SEGMENTS], 2))
+    for fa, fb in zip(names[:-1], names[1:]):
+        pairs += [(skeleton.fingers[fa].parts[a].name, skeleton.fingers[fb].parts[b].name)
+                  for a in SEGMENTS for b in SEGMENTS]
+    worst = {p: (0.0, None) for p in pairs}
+    for pose in poses:
+        placed = _placed(skeleton, meshes, pose)
+        for a, b in pairs:
+            if not _boxes_touch(placed[a], placed[b]):
+                continue
+            v = (placed[a] ^ placed[b]).volume()
+            if v > worst[(a, b)][0]:
+                worst[(a, b)] = (v, pose)
+    out = []
+    for (a, b), (v, pose) in worst.items():
+        where = f" at MCP {math.degrees(pose[0]):.0f}°, PIP {math.degrees(pose[1]):.0f}°" if pose else ""
+        out.append(Finding(f"{a} / {b}", "no interpenetration", v <= OVERLAP_MM3,
+                           f"largest overlap {v:.4f} mm³{where} over {len(poses)} poses"))
+    return out
