@@ -44,9 +44,10 @@ fingers:
     width_mm: {base: 12.0, mcp: 14.0, pip: 12.0, dip: 10.0, tip: 9.0}
     height_mm: {base: 10.0, mcp: 16.0, pip: 11.0, dip: 8.0, tip: 6.0}
   middle:
-    proximal_length_mm: 47.26
-    middle_length_mm: 27.47
-    distal_length_mm: 20.26
+    # Table 5's finer numbers, which Table 1 rounds: 9 + 32.261 + 6, 6 + 17.478 + 4, 4 + 16.261.
+    proximal_length_mm: 47.261
+    middle_length_mm: 27.478
+    distal_length_mm: 20.261
     metacarpal_length_mm: 64.5    # Table 5 link 3
     carpal_offset_mm: 13.0        # Table 5 link 2
     base_mm: [0.0, 0.0, 0.0]

@@ -40,15 +40,16 @@ def test_unchanged_variant_loads(tmp_path):
 
 
 def test_default_segment_lengths_are_table1():
-    """Each finger's three phalanx lengths are Table 1's PIP-MCP, DIP-PIP and TIP-DIP."""
+    """Each finger's three phalanx lengths are Table 1's PIP-MCP, DIP-PIP and TIP-DIP, to the
+    table's 0.01 mm (the middle finger carries Table 5's extra digit: 27.478 prints as 27.47)."""
     spec = load_hand(DEFAULT_PARAMS)
     rows = {r["finger"]: r for r in data.table("table1_segments")}
     assert set(rows) == set(FINGERS)
     for name in FINGERS:
         f = spec.fingers[name]
-        assert f.proximal_length_mm == rows[name]["pip_mcp_mm"], name
-        assert f.middle_length_mm == rows[name]["dip_pip_mm"], name
-        assert f.distal_length_mm == rows[name]["tip_dip_mm"], name
+        assert abs(f.proximal_length_mm - rows[name]["pip_mcp_mm"]) < 0.01, name
+        assert abs(f.middle_length_mm - rows[name]["dip_pip_mm"]) < 0.01, name
+        assert abs(f.distal_length_mm - rows[name]["tip_dip_mm"]) < 0.01, name
 
 
 def test_default_rom_is_table6():

@@ -1,0 +1,162 @@
+"""The skeleton against the paper: Table 5's chain, Table 1's lengths, eq. (2), the 3:2 coupling."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rimcad import data
+from rimcad.skeleton import SEGMENTS
+from rimcad.skeleton.frames import apply, craig_chain
+from rimcad.skeleton.rolling import contact_point, joint_transform
+
+GRID = [(math.radians(a), math.radians(b)) for a in range(0, 91, 10) for b in range(0, 91, 10)]
+
+
+def table5_tip(mcp: float, pip: float) -> np.ndarray:
+    """Fingertip straight from the data file: each row translates by a, then turns by theta."""
+    rows = [(r["a_mm"], r["mcp_factor"] * mcp + r["pip_factor"] * pip) for r in data.table("table5_dh_middle")]
+    return craig_chain(rows)[:3, 3]
+
+
+def eq4_tip(mcp: float, pip: float) -> np.ndarray:
+    """Eq. (4) exactly as printed (with its misprint)."""
+    angles = [mcp / 2, mcp, mcp + pip / 2, mcp + pip, mcp + 4 * pip / 3, mcp + 5 * pip / 3]
+    lengths = [82.5, 32.261, 12, 17.478, 8, 16.261]
+    x = 13 + sum(a * math.cos(t) for a, t in zip(lengths, angles))
+    y = sum(a * math.sin(t) for a, t in zip(lengths, angles))
+    return np.array([x, y, 0.0])
+
+
+def test_middle_fingertip_matches_table5_over_a_pose_grid(skeleton):
+    middle = skeleton.fingers["middle"]
+    errors = [np.linalg.norm(middle.tip(m, p) - table5_tip(m, p)) for m, p in GRID]
+    assert max(errors) < 0.01
+
+
+def test_eq4_misprint_agrees_at_zero_mcp_and_not_beyond(skeleton):
+    """DESIGN.md: eq. (4) swings the metacarpal; the physical chain does not."""
+    middle = skeleton.fingers["middle"]
+    for pip in np.radians([0, 45, 90]):
+        assert np.linalg.norm(middle.tip(0.0, pip) - eq4_tip(0.0, pip)) < 0.01
+    gap = np.linalg.norm(middle.tip(math.pi / 2, 0.0) - eq4_tip(math.pi / 2, 0.0))
+    assert 40 < gap < 50
+
+
+@pytest.mark.parametrize("finger", ["index", "middle", "ring", "little"])
+def test_segment_lengths_match_table1(skeleton, finger):
+    """Contact point to contact point in the neutral pose: PIP-MCP, DIP-PIP, TIP-DIP."""
+    f = skeleton.fingers[finger]
+    row = data.row("table1_segments", "finger", finger)
+    poses = f.part_poses(0.0, 0.0)
+    r = f.radii_mm
+    mcp_contact = apply(poses["proximal"], [-r["mcp"], 0, 0])
+    pip_contact = apply(poses["middle"], [-r["pip"], 0, 0])
+    dip_contact = apply(poses["distal"], [-r["dip"], 0, 0])
+    tip = f.tip(0.0, 0.0)
+    # Table 1 prints 0.01 mm (the middle finger follows Table 5's 27.478 where Table 1 has 27.47).
+    assert np.linalg.norm(pip_contact - mcp_contact) == pytest.approx(row["pip_mcp_mm"], abs=0.01)
+    assert np.linalg.norm(dip_contact - pip_contact) == pytest.approx(row["dip_pip_mm"], abs=0.01)
+    assert np.linalg.norm(tip - dip_contact) == pytest.approx(row["tip_dip_mm"], abs=0.01)
+
+
+@pytest.mark.parametrize("theta_deg", [0, 30, 60, 90])
+def test_rolling_joint_is_two_half_turns_without_slip(theta_deg):
+    """Eq. (2): the line of centres turns theta/2; the contact point is the same material
+    distance (r·theta/2) round both circles, i.e. they roll without slipping."""
+    r, theta = 6.0, math.radians(theta_deg)
+    t = joint_transform(r, theta)
+    centre_b = t[:3, 3]
+    assert math.atan2(centre_b[1], centre_b[0]) == pytest.approx(theta / 2)
+    assert np.linalg.norm(centre_b) == pytest.approx(2 * r)
+    c = contact_point(r, theta)
+    # On the distal part, the contact point expressed in its own frame sits theta/2 from its
+    # own axis (its axis points at -x toward the proximal part in the neutral pose).
+    local = np.linalg.inv(t) @ np.append(c, 1.0)
+    angle_b = math.atan2(local[1], -local[0])
+    assert abs(angle_b) == pytest.approx(theta / 2)
+    assert math.atan2(t[1, 0], t[0, 0]) == pytest.approx(theta)  # the part itself turned theta
+
+
+def test_dip_follows_pip_at_two_thirds(skeleton):
+    f = skeleton.fingers["middle"]
+    assert f.dip_per_pip == pytest.approx(2 / 3)
+    poses = f.part_poses(0.0, math.radians(90))
+    rel = np.linalg.inv(poses["middle"]) @ poses["distal"]
+    assert math.degrees(math.atan2(rel[1, 0], rel[0, 0])) == pytest.approx(60.0)
+
+
+@pytest.mark.parametrize("finger", ["index", "middle", "ring", "little"])
+def test_coupling_tendon_keeps_its_length_and_wraps_its_grooves(skeleton, finger):
+    """The coupling grooves realise theta_DIP = 2/3 theta_PIP: with DIP following PIP the
+    taut tendon's length does not change, and it never leaves a groove (wraps ≥ 0)."""
+    f = skeleton.fingers[finger]
+    lengths = []
+    for pip in np.radians(np.linspace(0, 90, 19)):
+        for key in ("pos", "neg"):
+            length, wraps = f.coupling_length(pip, key)
+            assert min(wraps) >= -1e-9
+            lengths.append(length)
+    assert max(lengths) - min(lengths) < 0.01
+    # Break the ratio: the same grooves with DIP at PIP would stretch the tendon.
+    broken = type(f)(**{**f.__dict__, "dip_per_pip": 1.0})
+    assert abs(broken.coupling_length(math.radians(60))[0] - lengths[0]) > 0.5
+
+
+def _excursion(f, tendon, mcp, pip):
+    pts = f.tendon_waypoints(tendon, mcp, pip)
+    return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+
+
+@pytest.mark.parametrize("finger", ["index", "little"])
+def test_tendons_flex_over_the_whole_range(skeleton, finger):
+    """Flexion shortens the path from the metacarpal base to the anchor at every step of
+    the ROM (the moment arm never changes sign): lumbrical for the MCP, flexion for the PIP."""
+    f = skeleton.fingers[finger]
+    steps = np.radians(np.linspace(0, 90, 10))
+    lumbrical = [_excursion(f, "lumbrical", m, 0.0) for m in steps]
+    flexion_pip = [_excursion(f, "flexion", 0.0, p) for p in steps]
+    assert np.all(np.diff(lumbrical) < 0)
+    assert np.all(np.diff(flexion_pip) < 0)
+
+
+def test_tendon_waypoints_are_the_channel_centre_lines(skeleton):
+    """The path the simulation will use passes through the CAD channel's own points."""
+    f = skeleton.fingers["ring"]
+    pts = f.tendon_waypoints("flexion", 0.3, 0.4)
+    chan = f.parts["proximal"].feature("flexion").array()
+    placed = apply(f.part_poses(0.3, 0.4)["proximal"], chan)
+    for p in placed:
+        assert np.min(np.linalg.norm(pts - p, axis=1)) < 1e-12
+
+
+def test_nitinol_wires_fixed_free_along_the_axis(skeleton):
+    """One wire through PIP and DIP, two at the MCP (section 2.2.2); each starts at a crimp
+    pocket and ends in a sliding bore of the neighbouring part."""
+    f = skeleton.fingers["middle"]
+    wires = f.nitinol_paths()
+    assert set(wires) == {"pip_dip", "mcp_pos", "mcp_neg"}
+    assert np.allclose(wires["pip_dip"][:, 1:], 0.0)  # on the centre axis in the neutral pose
+    for name, route in (("pip_dip", "distal"), ("mcp_pos", "proximal")):
+        part = f.parts[route]
+        assert any(x.kind == "crimp_pocket" for x in part.features)
+    # Two MCP wires side by side, the PIP-DIP wire between them.
+    assert wires["mcp_pos"][0, 2] == pytest.approx(-wires["mcp_neg"][0, 2])
+    flexed = f.nitinol_paths(math.radians(45), math.radians(45))["pip_dip"]
+    assert flexed[:, 1].max() > 1.0  # it bends with the joints
+
+
+def test_every_part_has_a_deterministic_name_and_both_rolling_ends(skeleton):
+    names = [p.name for p in skeleton.parts()]
+    assert len(names) == 16 == len(set(names))
+    for f in skeleton.fingers.values():
+        assert f.parts["metacarpal"].proximal_end is None  # a plain mount until the palm issue
+        assert f.parts["distal"].distal_end is None  # the fingertip
+        for joint, (a, b) in (("mcp", ("metacarpal", "proximal")), ("pip", ("proximal", "middle")),
+                              ("dip", ("middle", "distal"))):
+            ea, eb = f.parts[a].distal_end, f.parts[b].proximal_end
+            assert ea.joint == eb.joint == joint
+            assert ea.radius_mm == eb.radius_mm  # equal radii, eq. (2)
+    assert [s for s in SEGMENTS] == ["metacarpal", "proximal", "middle", "distal"]
