@@ -143,8 +143,11 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
                     if reporter:
                         reporter.advance(name, cached=False)
             else:
-                # spawn, not fork: a forked OCCT process can deadlock in its thread pool.
-                ctx = multiprocessing.get_context("spawn")
+                # forkserver, not fork: a process forked after OCCT has run a boolean can deadlock
+                # in OCCT's thread pool. The server only imports the kernel (once, preloaded),
+                # then forks each worker from that clean state, saving a 2 s import per worker.
+                ctx = multiprocessing.get_context("forkserver")
+                ctx.set_forkserver_preload(["rimcad.cad.artifact"])
                 from rimcad.workers import run_part
                 with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
                     for name, res in pool.map(run_part, tasks):

@@ -73,7 +73,10 @@ def check_build(folder: Path) -> Report:
         mesh = load_stl(stl)
         found = check_mesh(name, mesh, entry.get("volume_mm3"))
         report.findings += found
-        if all(x.ok for x in found) and name in expected:
+        # A mesh that is itself sound takes part in the geometric checks even if it disagrees
+        # with the manifest (that disagreement is reported on its own).
+        sound = all(x.ok for x in found if x.check in ("watertight", "manifold3d accepts", "one shell"))
+        if sound and name in expected:
             meshes[name] = to_manifold(mesh)
             report.findings += check_features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
     if set(meshes) == set(expected):

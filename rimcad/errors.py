@@ -25,7 +25,8 @@ class InputError(RimcadError):
         head = ": ".join(parts)
         text = f"{head}: {message}" if head else message
         if value is not None:
-            text += f" (got {value!r})"
+            shown = f"{value:g}" if isinstance(value, float) else repr(value)
+            text += f" (got {shown})"
         if allowed:
             text += f"; allowed: {allowed}"
         super().__init__(text)

@@ -87,7 +87,11 @@ class BadInput(NamedTuple):
     id: str
     make: Callable[[Path], Path]  # writes the bad input into a folder, returns the path to pass
     key: str | None  # key path the error must name; None: the file as a whole is at fault
-    got: object = None  # value found, exactly as the message quotes it (its repr); None: none quoted
+    got: object = None  # value found; None: none quoted
+
+    def quoted(self) -> str:
+        """How the message quotes the value: numbers as written (5, not 5.0), others by repr."""
+        return f"{self.got:g}" if isinstance(self.got, float) else repr(self.got)
 
 
 BAD_INPUTS: list[BadInput] = [

@@ -92,7 +92,7 @@ def assert_input_error(proc: subprocess.CompletedProcess, case: BadInput, params
     if case.key is not None:
         assert f"key '{case.key}'" in message
     if case.got is not None:
-        assert f"(got {case.got!r})" in message
+        assert f"(got {case.quoted()})" in message
     assert "allowed: " in message
 
 

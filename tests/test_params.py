@@ -149,7 +149,7 @@ def test_bad_input_is_one_precise_input_error(case: BadInput, tmp_path):
     assert f"; allowed: {exc.allowed}" in text
     if case.got is not None:
         assert exc.value == case.got
-        assert f"(got {case.got!r})" in text
+        assert f"(got {case.quoted()})" in text
     assert "\n" not in text
 
 

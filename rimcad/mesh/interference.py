@@ -4,6 +4,8 @@ Parts are placed by the skeleton's own chain (the same frames the MJCF will use)
 pair in a finger, and every pair across neighbouring fingers, is intersected. Convex rolling
 arcs are tessellated inside the true surface, so two parts in rolling contact meet at a line
 and intersect in (numerically) nothing; anything above :data:`OVERLAP_MM3` is a collision.
+Neighbours across a joint must also really touch: their gap may not exceed the two
+tessellations' chordal deviation, or the chain has let the rolling contact come apart.
 """
 
 from __future__ import annotations
@@ -48,6 +50,10 @@ def _boxes_touch(a: manifold3d.Manifold, b: manifold3d.Manifold) -> bool:
 def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold],
                        poses: list[tuple[float, float]] | None = None) -> list[Finding]:
     poses = poses if poses is not None else pose_grid(skeleton)
+    contact_limit = 2 * skeleton.spec.mesh.tolerance_mm + 0.01
+    adjacent = [(f.parts[a].name, f.parts[b].name) for f in skeleton.fingers.values()
+                for a, b in zip(SEGMENTS[:-1], SEGMENTS[1:])]
+    widest = {p: (0.0, None) for p in adjacent}
     names = list(skeleton.fingers)
     pairs = []
     for finger in skeleton.fingers.values():
@@ -64,7 +70,15 @@ def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
             v = (placed[a] ^ placed[b]).volume()
             if v > worst[(a, b)][0]:
                 worst[(a, b)] = (v, pose)
+        for a, b in adjacent:
+            gap = placed[a].min_gap(placed[b], 1.0)
+            if gap > widest[(a, b)][0]:
+                widest[(a, b)] = (gap, pose)
     out = []
+    for (a, b), (gap, pose) in widest.items():
+        where = f" at MCP {math.degrees(pose[0]):.0f}°, PIP {math.degrees(pose[1]):.0f}°" if pose else ""
+        out.append(Finding(f"{a} / {b}", "in rolling contact", gap <= contact_limit,
+                           f"widest gap {gap:.3f} mm{where}, limit {contact_limit:.2f} mm"))
     for (a, b), (v, pose) in worst.items():
         where = f" at MCP {math.degrees(pose[0]):.0f}°, PIP {math.degrees(pose[1]):.0f}°" if pose else ""
         out.append(Finding(f"{a} / {b}", "no interpenetration", v <= OVERLAP_MM3,

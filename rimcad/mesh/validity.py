@@ -34,7 +34,7 @@ def to_manifold(mesh: trimesh.Trimesh) -> manifold3d.Manifold:
 def check_mesh(name: str, mesh: trimesh.Trimesh, expected_volume_mm3: float | None) -> list[Finding]:
     out = [Finding(name, "watertight", bool(mesh.is_watertight), f"{len(mesh.faces)} triangles"),
            Finding(name, "consistent winding", bool(mesh.is_winding_consistent), "")]
-    shells = len(mesh.split(only_watertight=False)) if len(mesh.faces) else 0
+    shells = int(mesh.body_count) if len(mesh.faces) else 0  # vertex-connected pieces
     out.append(Finding(name, "one shell", shells == 1, f"{shells} shell(s)"))
     volume = float(mesh.volume) if len(mesh.faces) else 0.0
     out.append(Finding(name, "positive volume", volume > 0, f"{volume:.1f} mm³"))

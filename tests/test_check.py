@@ -1,0 +1,137 @@
+"""rimcad check passes on a good build and catches each kind of broken one."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import manifold3d
+import numpy as np
+import pytest
+import trimesh
+
+from rimcad.check import check_build
+from rimcad.mesh.channels import check_features
+from rimcad.mesh.interference import check_interference
+from rimcad.mesh.validity import check_mesh, load_stl, to_manifold
+from rimcad.skeleton.frames import rot_z, translate
+
+
+@pytest.fixture(scope="module")
+def good_report(built):
+    return check_build(built.out_dir)
+
+
+def test_check_passes_on_the_default_build(good_report):
+    assert good_report.ok, [f for f in good_report.failures]
+    kinds = {f.check.split(" ")[0] for f in good_report.findings}
+    # The report is not empty: every family of check ran.
+    assert {"watertight", "nitinol_bore", "tendon_channel", "crimp_pocket", "knot_pocket", "groove",
+            "no"} <= kinds
+    assert sum(f.check == "no interpenetration" for f in good_report.findings) == 4 * 6 + 3 * 16
+
+
+def test_cli_check_exit_codes(built, build_copy, tmp_path):
+    ok = subprocess.run([sys.executable, "-m", "rimcad", "check", str(built.out_dir)], capture_output=True, text=True)
+    assert ok.returncode == 0 and "PASS" in ok.stdout
+    stl = build_copy / "parts" / "index_middle.stl"
+    mesh = load_stl(stl)
+    mesh.update_faces(np.arange(1, len(mesh.faces)))  # drop one triangle: a hole
+    stl.write_bytes(mesh.export(file_type="stl"))
+    bad = subprocess.run([sys.executable, "-m", "rimcad", "check", str(build_copy)], capture_output=True, text=True)
+    assert bad.returncode == 1
+    assert "FAIL" in bad.stdout and "index_middle" in bad.stdout and "watertight" in bad.stdout
+    none = subprocess.run([sys.executable, "-m", "rimcad", "check", str(tmp_path)], capture_output=True, text=True)
+    assert none.returncode == 2 and "manifest.json" in none.stderr and "Traceback" not in none.stderr
+
+
+def test_mesh_checks_catch_holes_flipped_faces_and_a_second_shell(built):
+    mesh = load_stl(built.out_dir / "parts" / "ring_distal.stl")
+    assert all(f.ok for f in check_mesh("ok", mesh, mesh.volume))
+    holed = mesh.copy()
+    holed.update_faces(np.arange(5, len(holed.faces)))
+    assert {f.check for f in check_mesh("x", holed, mesh.volume) if not f.ok} >= {"watertight", "manifold3d accepts"}
+    flipped = mesh.copy()
+    flipped.faces[:10] = flipped.faces[:10, ::-1]
+    assert "consistent winding" in {f.check for f in check_mesh("x", flipped, mesh.volume) if not f.ok}
+    two = trimesh.util.concatenate([mesh, mesh.copy().apply_translation([50, 0, 0])])
+    assert "one shell" in {f.check for f in check_mesh("x", two, mesh.volume) if not f.ok}
+    assert "volume matches manifest" in {f.check for f in check_mesh("x", mesh, mesh.volume * 1.02) if not f.ok}
+
+
+@pytest.mark.parametrize("feature", ["flexion", "nitinol_free", "lumbrical_anchor", "nitinol_fixed_pos_pocket"])
+def test_a_plugged_feature_is_reported_blocked(built, skeleton, feature):
+    part = skeleton.fingers["middle"].parts["proximal"]
+    solid = to_manifold(load_stl(built.out_dir / "parts" / "middle_proximal.stl"))
+    f = part.feature(feature)
+    pts = f.array()
+    mid = (pts[len(pts) // 2 - 1] + pts[len(pts) // 2]) / 2 if len(pts) > 2 else pts.mean(axis=0)
+    plug = manifold3d.Manifold.cube([f.diameter_mm * 1.5] * 3, center=True).translate(mid)
+    results = {x.check: x.ok for x in check_features(part, solid + plug, 0.6)}
+    assert results[f"{f.kind} {feature} open"] is False
+    allowed = {f"{f.kind} {feature} open"} | {f"{part.feature(j).kind} {j} open" for j in f.joins}
+    assert {check for check, ok in results.items() if not ok} <= allowed  # only it (and what it joins)
+
+
+def test_a_blind_end_where_an_open_one_belongs_is_caught(built, skeleton):
+    """Closing a channel's mouth with a cap of material fails the check past the open end."""
+    part = skeleton.fingers["middle"].parts["proximal"]
+    solid = to_manifold(load_stl(built.out_dir / "parts" / "middle_proximal.stl"))
+    mouth = part.feature("flexion").array()[-1]
+    cap = manifold3d.Manifold.sphere(0.8, 24).translate(mouth)
+    results = {x.check: x.ok for x in check_features(part, solid + cap, 0.6)}
+    assert results["tendon_channel flexion open"] is False
+
+
+def test_interference_check_catches_a_wrong_joint(built, skeleton):
+    """Pin the phalanges at the neutral contact point instead of rolling them: the rolling
+    centres then come closer than 2r, the surfaces overlap, and the check must say so."""
+    meshes = {p.name: to_manifold(load_stl(built.out_dir / "parts" / f"{p.name}.stl")) for p in skeleton.parts()}
+    assert all(f.ok for f in check_interference(skeleton, meshes))
+    finger = skeleton.fingers["index"]
+
+    def hinged(mcp=0.0, pip=0.0):
+        r = finger.radii_mm
+        meta = translate(finger.carpal_offset_mm)
+        prox = meta @ translate(finger.metacarpal_length_mm + r["mcp"]) @ rot_z(mcp) @ translate(r["mcp"])
+        mid = prox @ translate(finger.body_mm["proximal"] + r["pip"]) @ rot_z(pip) @ translate(r["pip"])
+        dist = mid @ translate(finger.body_mm["middle"]) @ translate(2 * r["dip"])
+        return {"metacarpal": meta, "proximal": prox, "middle": mid, "distal": dist}
+
+    broken_finger = type(finger)(**finger.__dict__)
+    object.__setattr__(broken_finger, "part_poses", hinged)
+    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "index": broken_finger})
+    failed = [f for f in check_interference(broken, meshes, [(math.radians(90), 0.0), (0.0, math.radians(90))])
+              if not f.ok]
+    assert {f.artifact for f in failed} >= {"index_metacarpal / index_proximal", "index_proximal / index_middle"}
+
+
+def test_manifest_tampering_is_reported(build_copy):
+    path = build_copy / "manifest.json"
+    m = json.loads(path.read_text())
+    m["artifacts"][3]["volume_mm3"] *= 1.05
+    path.write_text(json.dumps(m))
+    report = check_build(build_copy)
+    assert [f.check for f in report.failures] == ["volume matches manifest"]
+
+
+def test_contact_check_catches_a_joint_that_comes_apart(built, skeleton):
+    """A chain that puts the rolling centres 0.5 mm too far apart never interpenetrates, but
+    the parts no longer roll on each other: the contact check must fail."""
+    meshes = {p.name: to_manifold(load_stl(built.out_dir / "parts" / f"{p.name}.stl")) for p in skeleton.parts()}
+    finger = skeleton.fingers["little"]
+    good = finger.part_poses
+
+    def apart(mcp=0.0, pip=0.0):
+        poses = good(mcp, pip)
+        shift = translate(0.5)
+        return {"metacarpal": poses["metacarpal"], "proximal": poses["proximal"] @ shift,
+                "middle": poses["middle"] @ shift, "distal": poses["distal"] @ shift}
+
+    loose = type(finger)(**finger.__dict__)
+    object.__setattr__(loose, "part_poses", apart)
+    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "little": loose})
+    failed = {(f.artifact, f.check) for f in check_interference(broken, meshes, [(0.0, 0.0)]) if not f.ok}
+    assert failed == {("little_metacarpal / little_proximal", "in rolling contact")}

@@ -1,0 +1,54 @@
+"""Every README example runs as written, and the quick start matches what CI runs."""
+
+from __future__ import annotations
+
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+
+from conftest import ROOT
+
+README = (ROOT / "README.md").read_text(encoding="utf-8")
+
+
+def _blocks(lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", README, flags=re.S)
+
+
+def test_quick_start_commands_are_the_ones_ci_runs():
+    commands = [b.strip() for b in _blocks("sh")[:2]]
+    build_cmd, test_cmd = commands
+    assert build_cmd == "python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/rimcad build"
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert test_cmd in ci  # CI runs the README's test command word for word
+
+
+def test_usage_examples_run(tmp_path):
+    """The `rimcad ...` lines of the README's examples, run in a fresh folder with params/."""
+    shutil.copytree(ROOT / "params", tmp_path / "params")
+    lines = [line for block in _blocks("sh")[2:] for line in block.splitlines() if line.startswith("rimcad ")]
+    assert lines, "the README shows no rimcad example"
+    for line in lines:
+        args = shlex.split(line)[1:]
+        proc = subprocess.run([sys.executable, "-m", "rimcad", *args], cwd=tmp_path, capture_output=True, text=True)
+        assert proc.returncode == 0, f"{line}\n{proc.stdout}\n{proc.stderr}"
+    assert (tmp_path / "build" / "out" / "rim_hand" / "manifest.json").is_file()
+
+
+def test_error_example_prints_what_the_readme_says(tmp_path):
+    """The README's bad-input example: the same command gives the same message and exit 2."""
+    block = next(b for b in _blocks("text") if b.startswith("$ rimcad"))
+    first, *rest = block.strip().splitlines()
+    expected = " ".join(line.strip() for line in rest)
+    params = (ROOT / "params" / "rim_hand.yaml").read_text(encoding="utf-8")
+    # The example's file: the paper's hand with the index PIP section 5 mm high.
+    bad = re.sub(r"(  index:\n(?:    .*\n)*?    height_mm: \{base: 10\.0, mcp: 16\.0, pip: )11\.0", r"\g<1>5", params)
+    assert bad != params
+    (tmp_path / "my_hand.yaml").write_text(bad, encoding="utf-8")
+    args = shlex.split(first[2:])[1:]
+    proc = subprocess.run([sys.executable, "-m", "rimcad", *args], cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == expected
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["my_hand.yaml"]
