@@ -16,7 +16,7 @@ import numpy as np
 
 from rimcad.params import rules
 from rimcad.params.schema import FingerSpec, HandSpec
-from rimcad.skeleton.frames import apply, craig_chain, rot_y, rot_z, translate
+from rimcad.skeleton.frames import apply, craig_chain, rot_y, translate
 from rimcad.skeleton.parts import Band, Feature, Groove, PartGeometry, RollingEnd
 from rimcad.skeleton.rolling import joint_transform
 
@@ -269,7 +269,6 @@ class _Layout:
     # ---- per segment
     def features_metacarpal(self, part):
         n = self.spec.nitinol
-        L = part.length_mm
         feats = []
         for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
             tip = self.end_x(part, True, z)
