@@ -97,6 +97,13 @@ tendon:
   anchor_length_mm: 3.0           # design choice: straight run before an anchored tendon turns
   knot_pocket_diameter_mm: 2.2    # design choice: room for a stopper knot, flush with the surface
 
+actuator:
+  # Design choice: the paper drives each tendon with a current-limited servo (section 4.4) but
+  # names none. A small serial-bus servo stalls near 0.5 N·m; on a 10 mm spool that is 50 N of
+  # tendon force, the force limit of each tendon actuator in simulation.
+  stall_torque_nm: 0.5
+  spool_radius_mm: 10.0
+
 alignment:
   # Design choice: a tongue on the proximal rolling surface of each joint runs in a groove of the
   # distal one and keeps the joint aligned sideways (the paper notes misalignment under torsion).

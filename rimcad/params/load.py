@@ -13,7 +13,7 @@ import yaml
 
 from rimcad.errors import InputError
 from rimcad.params import rules
-from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, AlignmentSpec,
+from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, ActuatorSpec, AlignmentSpec,
                                   FingerSpec, HandSpec, JointSpec, MaterialSpec, MeshSpec,
                                   NitinolSpec, TendonSpec)
 
@@ -82,7 +82,8 @@ def _bounds(lo, hi, lo_open, unit) -> str:
     return ""
 
 
-TOP_KEYS = ("name", "side", "joints", "fingers", "nitinol", "tendon", "alignment", "print", "skin", "mesh")
+TOP_KEYS = ("name", "side", "joints", "fingers", "nitinol", "tendon", "actuator", "alignment", "print", "skin",
+            "mesh")
 
 
 def load_hand(path: str | Path) -> HandSpec:
@@ -178,6 +179,11 @@ def parse_hand(tree: object, file: str = "<parameters>") -> HandSpec:
         r.fail("tendon.knot_pocket_diameter_mm", "the knot pocket must be wider than the channel",
                tendon.knot_pocket_diameter_mm, f"> {tendon.channel_diameter_mm:g} mm")
 
+    path = "actuator"
+    act = r.mapping(top[path], path, ("stall_torque_nm", "spool_radius_mm"))
+    actuator = ActuatorSpec(r.number(act, "stall_torque_nm", path, lo=0.0, lo_open=True, hi=50.0, unit="N·m"),
+                            r.length(act, "spool_radius_mm", path, hi=100.0))
+
     path = "alignment"
     a = r.mapping(top[path], path, ("tongue_width_mm", "tongue_height_mm", "clearance_mm"))
     alignment = AlignmentSpec(r.length(a, "tongue_width_mm", path), r.length(a, "tongue_height_mm", path),
@@ -195,7 +201,7 @@ def parse_hand(tree: object, file: str = "<parameters>") -> HandSpec:
                     r.number(m, "angular_tolerance_rad", "mesh", lo=0.01, hi=1.0, unit="rad"))
 
     spec = HandSpec(name=name, side=side, joints=joints, fingers=fingers, nitinol=nitinol,
-                    tendon=tendon, alignment=alignment, print_material=print_material,
+                    tendon=tendon, actuator=actuator, alignment=alignment, print_material=print_material,
                     min_wall_mm=min_wall, skin_material=skin, mesh=mesh, source=file)
     rules.check_hand(spec)
     return spec
@@ -243,6 +249,7 @@ def dump_hand(spec: HandSpec) -> dict:
         "fingers": {name: finger(f) for name, f in spec.fingers.items()},
         "nitinol": {k: getattr(spec.nitinol, k) for k in NitinolSpec.__dataclass_fields__},
         "tendon": {k: getattr(spec.tendon, k) for k in TendonSpec.__dataclass_fields__},
+        "actuator": {k: getattr(spec.actuator, k) for k in ActuatorSpec.__dataclass_fields__},
         "alignment": {k: getattr(spec.alignment, k) for k in AlignmentSpec.__dataclass_fields__},
         "print": {"material": spec.print_material.name, "density_g_cm3": spec.print_material.density_g_cm3,
                   "min_wall_mm": spec.min_wall_mm},

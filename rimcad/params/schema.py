@@ -72,6 +72,18 @@ class TendonSpec:
 
 
 @dataclass(frozen=True)
+class ActuatorSpec:
+    """The servo that pulls each tendon through a spool."""
+
+    stall_torque_nm: float
+    spool_radius_mm: float
+
+    @property
+    def max_tendon_force_n(self) -> float:
+        return self.stall_torque_nm / (self.spool_radius_mm / 1000.0)
+
+
+@dataclass(frozen=True)
 class AlignmentSpec:
     tongue_width_mm: float
     tongue_height_mm: float
@@ -98,6 +110,7 @@ class HandSpec:
     fingers: dict[str, FingerSpec]
     nitinol: NitinolSpec
     tendon: TendonSpec
+    actuator: ActuatorSpec
     alignment: AlignmentSpec
     print_material: MaterialSpec
     min_wall_mm: float
