@@ -30,7 +30,14 @@ fingers:
   #   segment proportions are consistent [25].
   # carpal_offset_mm: Table 5 link 2, the same for every finger until the carpal arch is modelled.
   # base_mm, splay_deg: design choice, metacarpal heads about 20 mm apart (a hand breadth near
-  #   80 mm with skin) fanning out slightly, the ring and little bases a little more distal.
+  #   80 mm with skin) fanning out slightly, the ring and little bases a little more distal and,
+  #   with the arch, a little more palmar.
+  # roll_deg: the carpal arch (section 2.1.2, Fig. 2(d)): each ray turned about its own axis so
+  #   its palmar face looks toward the middle of the palm; the 5th metacarpal 10-15° (12.5 here),
+  #   the others design choices that keep the arch smooth, the 2nd and 3rd its keystone.
+  # cmc: Table 2, the 2nd and 3rd fixed to the carpals, the 4th and 5th rolling in flexion
+  #   (RIM ROM 10° and 28-44°; 44 taken); radius 5 mm a design choice, the least that holds the
+  #   10 mm base section (height ≤ 2 r).
   # width_mm / height_mm: design choice per station (metacarpal base, MCP, PIP, DIP, tip); heights
   #   hold the rolling arc over the full ROM and stay within 2 r (checked on load).
   index:
@@ -41,6 +48,8 @@ fingers:
     carpal_offset_mm: 13.0
     base_mm: [0.0, 0.0, 18.0]
     splay_deg: 4.0
+    roll_deg: -4.0
+    cmc: {joint: fixed}
     width_mm: {base: 12.0, mcp: 14.0, pip: 12.0, dip: 10.0, tip: 9.0}
     height_mm: {base: 10.0, mcp: 16.0, pip: 11.0, dip: 8.0, tip: 6.0}
   middle:
@@ -52,6 +61,8 @@ fingers:
     carpal_offset_mm: 13.0        # Table 5 link 2
     base_mm: [0.0, 0.0, 0.0]
     splay_deg: 0.0
+    roll_deg: 0.0
+    cmc: {joint: fixed}
     width_mm: {base: 12.0, mcp: 14.0, pip: 12.0, dip: 10.0, tip: 9.0}
     height_mm: {base: 10.0, mcp: 16.0, pip: 11.0, dip: 8.0, tip: 6.0}
   ring:
@@ -60,8 +71,10 @@ fingers:
     distal_length_mm: 19.70
     metacarpal_length_mm: 58.509
     carpal_offset_mm: 13.0
-    base_mm: [2.0, 0.0, -17.0]
+    base_mm: [2.0, 1.5, -17.0]
     splay_deg: -4.0
+    roll_deg: 6.0
+    cmc: {joint: rolling, rolling_radius_mm: 5.0, rom_deg: [0, 10]}
     width_mm: {base: 12.0, mcp: 13.5, pip: 11.5, dip: 9.5, tip: 8.5}
     height_mm: {base: 10.0, mcp: 16.0, pip: 11.0, dip: 8.0, tip: 6.0}
   little:
@@ -70,10 +83,23 @@ fingers:
     distal_length_mm: 18.44
     metacarpal_length_mm: 50.661
     carpal_offset_mm: 13.0
-    base_mm: [4.0, 0.0, -33.0]
+    base_mm: [4.0, 4.0, -33.0]
     splay_deg: -8.0
+    roll_deg: 12.5
+    cmc: {joint: rolling, rolling_radius_mm: 5.0, rom_deg: [0, 44]}
     width_mm: {base: 12.0, mcp: 12.5, pip: 11.0, dip: 9.5, tip: 8.5}
     height_mm: {base: 10.0, mcp: 15.0, pip: 10.5, dip: 7.5, tip: 5.5}
+
+palm:
+  # Design choice: the carpal block is one seat per ray, merged into one arched part; each seat
+  # runs this far behind the ray's DH frame 0 and tapers from the wrist face to the metacarpal
+  # base, wide enough at the wrist to merge with its neighbours.
+  carpal_depth_mm: 12.0
+  carpal_width_mm: 22.0
+  carpal_height_mm: 12.0
+  mount_screw_diameter_mm: 2.2    # design choice: clearance for an M2 screw
+  mount_pilot_diameter_mm: 1.6    # design choice: an M2 thread-forming pilot in the print
+  mount_screw_depth_mm: 8.0       # design choice: thread engagement in the metacarpal base
 
 nitinol:
   diameter_mm: 0.584              # paper section 2.2.2

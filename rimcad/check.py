@@ -8,6 +8,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
@@ -17,7 +18,7 @@ from rimcad.mesh.channels import check_features
 from rimcad.mesh.interference import check_interference
 from rimcad.mesh.validity import Finding, check_mesh, load_stl, to_manifold
 from rimcad.params import load_hand
-from rimcad.skeleton import build_skeleton
+from rimcad.skeleton import CarpalGeometry, build_skeleton
 
 
 @dataclass
@@ -78,12 +79,24 @@ def check_build(folder: Path) -> Report:
         sound = all(x.ok for x in found if x.check in ("watertight", "manifold3d accepts", "one shell"))
         if sound and name in expected:
             meshes[name] = to_manifold(mesh)
-            report.findings += check_features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
+            report.findings += _features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
     if set(meshes) == set(expected):
         report.findings += check_interference(skeleton, meshes)
     else:
         add(Finding("hand", "interference across the ROM", False, "skipped: some part meshes are missing or invalid"))
     return report
+
+
+def _features(part, solid, tendon_diameter_mm: float) -> list[Finding]:
+    """Open-feature probes in the part's own frame; the carpal block's, seat by seat."""
+    if not isinstance(part, CarpalGeometry):
+        return check_features(part, solid, tendon_diameter_mm)
+    out = []
+    for finger, frame, seat in part.seats:
+        inverse = np.linalg.inv(np.asarray(frame))
+        out += [Finding(part.name, f.check, f.ok, f"{seat.name}: {f.detail}")
+                for f in check_features(seat, solid.transform(inverse[:3, :]), tendon_diameter_mm)]
+    return out
 
 
 def print_report(report: Report, file=None) -> None:
@@ -99,7 +112,7 @@ def print_report(report: Report, file=None) -> None:
         console.print(table)
     by_check: dict[str, list[Finding]] = {}
     for f in report.findings:
-        key = f.check.split(" ")[0] if f.check.split(" ")[0] in {"nitinol_bore", "tendon_channel", "crimp_pocket",
+        key = f.check.split(" ")[0] if f.check.split(" ")[0] in {"nitinol_bore", "tendon_channel", "crimp_pocket", "screw_hole",
                                                                   "knot_pocket", "groove"} else f.check
         by_check.setdefault(key, []).append(f)
     summary = Table(title=f"rimcad check {report.folder}: {'PASS' if report.ok else 'FAIL'}")

@@ -30,7 +30,9 @@ def test_check_passes_on_the_default_build(good_report):
     # The report is not empty: every family of check ran.
     assert {"watertight", "nitinol_bore", "tendon_channel", "crimp_pocket", "knot_pocket", "groove",
             "no"} <= kinds
-    assert sum(f.check == "no interpenetration" for f in good_report.findings) == 4 * 6 + 3 * 16
+    # Pairs within each ray, across neighbouring rays, and the carpal block with every ray part.
+    assert sum(f.check == "no interpenetration" for f in good_report.findings) == 4 * 6 + 3 * 16 + 16
+    assert sum(f.check == "in rolling contact" for f in good_report.findings) == 4 * 3 + 4
 
 
 def test_cli_check_exit_codes(built, build_copy, tmp_path):
@@ -92,7 +94,7 @@ def test_interference_check_catches_a_wrong_joint(built, skeleton):
     assert all(f.ok for f in check_interference(skeleton, meshes))
     finger = skeleton.fingers["index"]
 
-    def hinged(mcp=0.0, pip=0.0):
+    def hinged(mcp=0.0, pip=0.0, cmc=0.0):
         r = finger.radii_mm
         meta = translate(finger.carpal_offset_mm)
         prox = meta @ translate(finger.metacarpal_length_mm + r["mcp"]) @ rot_z(mcp) @ translate(r["mcp"])
@@ -102,8 +104,8 @@ def test_interference_check_catches_a_wrong_joint(built, skeleton):
 
     broken_finger = type(finger)(**finger.__dict__)
     object.__setattr__(broken_finger, "part_poses", hinged)
-    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "index": broken_finger})
-    failed = [f for f in check_interference(broken, meshes, [(math.radians(90), 0.0), (0.0, math.radians(90))])
+    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "index": broken_finger}, skeleton.carpal)
+    failed = [f for f in check_interference(broken, meshes, [(math.radians(90), 0.0, 0.0), (0.0, math.radians(90), 0.0)])
               if not f.ok]
     assert {f.artifact for f in failed} >= {"index_metacarpal / index_proximal", "index_proximal / index_middle"}
 
@@ -124,14 +126,14 @@ def test_contact_check_catches_a_joint_that_comes_apart(built, skeleton):
     finger = skeleton.fingers["little"]
     good = finger.part_poses
 
-    def apart(mcp=0.0, pip=0.0):
-        poses = good(mcp, pip)
+    def apart(mcp=0.0, pip=0.0, cmc=0.0):
+        poses = good(mcp, pip, cmc)
         shift = translate(0.5)
         return {"metacarpal": poses["metacarpal"], "proximal": poses["proximal"] @ shift,
                 "middle": poses["middle"] @ shift, "distal": poses["distal"] @ shift}
 
     loose = type(finger)(**finger.__dict__)
     object.__setattr__(loose, "part_poses", apart)
-    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "little": loose})
-    failed = {(f.artifact, f.check) for f in check_interference(broken, meshes, [(0.0, 0.0)]) if not f.ok}
+    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "little": loose}, skeleton.carpal)
+    failed = {(f.artifact, f.check) for f in check_interference(broken, meshes, [(0.0, 0.0, 0.0)]) if not f.ok}
     assert failed == {("little_metacarpal / little_proximal", "in rolling contact")}

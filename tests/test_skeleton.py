@@ -150,9 +150,10 @@ def test_nitinol_wires_fixed_free_along_the_axis(skeleton):
 
 def test_every_part_has_a_deterministic_name_and_both_rolling_ends(skeleton):
     names = [p.name for p in skeleton.parts()]
-    assert len(names) == 16 == len(set(names))
+    assert len(names) == 17 == len(set(names))  # the carpal block and 4 × 4 ray parts
     for f in skeleton.fingers.values():
-        assert f.parts["metacarpal"].proximal_end is None  # a plain mount until the palm issue
+        # Table 2: the 2nd and 3rd metacarpals are fixed (a flat base), the 4th and 5th roll.
+        assert (f.parts["metacarpal"].proximal_end is None) == (f.name in ("index", "middle"))
         assert f.parts["distal"].distal_end is None  # the fingertip
         for joint, (a, b) in (("mcp", ("metacarpal", "proximal")), ("pip", ("proximal", "middle")),
                               ("dip", ("middle", "distal"))):
@@ -160,3 +161,44 @@ def test_every_part_has_a_deterministic_name_and_both_rolling_ends(skeleton):
             assert ea.joint == eb.joint == joint
             assert ea.radius_mm == eb.radius_mm  # equal radii, eq. (2)
     assert [s for s in SEGMENTS] == ["metacarpal", "proximal", "middle", "distal"]
+
+
+@pytest.mark.parametrize("finger, top_deg", [("ring", 10.0), ("little", 44.0)])
+def test_rolling_cmc_joints_follow_table2(skeleton, finger, top_deg):
+    """CMC 4 and 5 roll in flexion over Table 2's range; the metacarpal stays in rolling contact
+    with its seat (centres 2r apart) and the chain's tip agrees with the part poses."""
+    f = skeleton.fingers[finger]
+    assert f.cmc_rom_deg == (0.0, top_deg)
+    rc = f.cmc_radius_mm
+    cmc = math.radians(top_deg)
+    seat_centre = np.array([f.carpal_offset_mm - rc, 0, 0])
+    meta = f.part_poses(0.0, 0.0, cmc)["metacarpal"]
+    assert np.linalg.norm(meta[:3, 3] - seat_centre) == pytest.approx(2 * rc)
+    assert math.degrees(math.atan2(meta[1, 0], meta[0, 0])) == pytest.approx(top_deg)
+    tip_by_parts = apply(f.part_poses(0.2, 0.3, cmc)["distal"], [f.body_mm["distal"], 0, 0])
+    assert np.allclose(tip_by_parts, f.tip(0.2, 0.3, cmc), atol=1e-9)
+    assert f.tip(0.0, 0.0, cmc)[1] > 10  # the whole ray flexes toward the palm
+
+
+def test_fixed_cmc_ignores_the_cmc_angle(skeleton):
+    f = skeleton.fingers["middle"]
+    assert f.cmc_radius_mm is None
+    assert np.allclose(f.tip(0.3, 0.4, 0.5), f.tip(0.3, 0.4, 0.0))
+
+
+def test_carpal_arch_and_seats(skeleton):
+    """One seat per ray, placed by the ray's frame: the arch rolls the 5th ray's palmar face
+    10–15° toward the palm (section 2.1.2), and each seat meets its metacarpal's base."""
+    carpal = skeleton.carpal
+    assert [finger for finger, _, _ in carpal.seats] == ["index", "middle", "ring", "little"]
+    little = skeleton.fingers["little"]
+    palmar = little.base[:3, 1]
+    tilt = math.degrees(math.atan2(palmar[2], palmar[1]))
+    assert 10.0 <= tilt <= 15.0
+    for f in skeleton.fingers.values():
+        seat_end = apply(f.seat_frame, [f.seat.length_mm, 0, 0])
+        if f.cmc_radius_mm is None:  # the seat's flat face is the metacarpal's base face
+            assert np.allclose(seat_end, apply(f.base, f.part_poses()["metacarpal"][:3, 3]))
+        else:  # the seat's rolling centre is 2r behind the metacarpal's
+            meta_centre = apply(f.base, f.part_poses()["metacarpal"][:3, 3])
+            assert np.linalg.norm(meta_centre - seat_end) == pytest.approx(2 * f.cmc_radius_mm)

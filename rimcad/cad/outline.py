@@ -45,7 +45,9 @@ def side_profile(part: PartGeometry, r_prox: float | None, r_dist: float | None)
     wp = wp.moveTo(*start)
     if start[0] < 0:
         wp = wp.lineTo(0.0, -hp)
-    if part.distal_end is None:  # fingertip: a round end whose farthest point is the tip
+    if part.distal_end is None and part.distal_flat:
+        wp = wp.lineTo(L, -hd).lineTo(L, hd)
+    elif part.distal_end is None:  # fingertip: a round end whose farthest point is the tip
         wp = wp.lineTo(L - hd, -hd).threePointArc((L, 0.0), (L - hd, hd))
     else:
         wp = wp.lineTo(L, -hd)
@@ -78,7 +80,9 @@ def plan_solid(part: PartGeometry, reach: float, height: float) -> cq.Workplane:
     sk = cq.Workplane("XY").moveTo(x0, -wp)
     if x0 < 0:
         sk = sk.lineTo(0.0, -wp)
-    if part.distal_end is None:
+    if part.distal_end is None and part.distal_flat:
+        sk = sk.lineTo(L, -wd).lineTo(L, wd)
+    elif part.distal_end is None:
         sk = sk.lineTo(L - wd, -wd).threePointArc((L, 0.0), (L - wd, wd))
     else:
         sk = sk.lineTo(L, -wd).lineTo(L + reach, -wd).lineTo(L + reach, wd).lineTo(L, wd)

@@ -23,18 +23,29 @@ OVERLAP_MM3 = 0.01
 POSE_STEPS = 7  # samples per joint across its range, ends included: every 15° for 0–90°
 
 
-def pose_grid(skeleton: Skeleton, steps: int = POSE_STEPS) -> list[tuple[float, float]]:
-    """(theta_MCP, theta_PIP) in radians over both joints' ranges; DIP follows PIP."""
+def pose_grid(skeleton: Skeleton, steps: int = POSE_STEPS) -> list[tuple[float, float, float]]:
+    """(theta_MCP, theta_PIP, CMC fraction) over the ranges; DIP follows PIP, and a rolling CMC
+    (Table 2: 4th, 5th) turns by the fraction of its own range."""
     j = skeleton.spec.joints
     mcp = np.linspace(*np.radians(j["mcp"].rom_deg), steps)
     pip = np.linspace(*np.radians(j["pip"].rom_deg), steps)
-    return [(float(a), float(b)) for a in mcp for b in pip]
+    grid = [(float(a), float(b), 0.0) for a in mcp for b in pip]
+    corners = [(float(a), float(b)) for a in mcp[::steps // 2] for b in pip[::steps // 2]]
+    return grid + [(a, b, s) for s in (0.5, 1.0) for a, b in corners]
+
+
+def _cmc(finger, fraction: float) -> float:
+    if finger.cmc_rom_deg is None:
+        return 0.0
+    lo, hi = np.radians(finger.cmc_rom_deg)
+    return float(lo + fraction * (hi - lo))
 
 
 def _placed(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold], pose) -> dict[str, manifold3d.Manifold]:
-    out = {}
+    mcp, pip, cmc = pose
+    out = {skeleton.carpal.name: meshes[skeleton.carpal.name]}  # the carpal block is in the hand frame
     for finger in skeleton.fingers.values():
-        poses = finger.part_poses(*pose)
+        poses = finger.part_poses(mcp, pip, _cmc(finger, cmc))
         for seg in SEGMENTS:
             name = finger.parts[seg].name
             t = finger.base @ poses[seg]
@@ -48,11 +59,13 @@ def _boxes_touch(a: manifold3d.Manifold, b: manifold3d.Manifold) -> bool:
 
 
 def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold],
-                       poses: list[tuple[float, float]] | None = None) -> list[Finding]:
+                       poses: list[tuple[float, float, float]] | None = None) -> list[Finding]:
     poses = poses if poses is not None else pose_grid(skeleton)
     contact_limit = 2 * skeleton.spec.mesh.tolerance_mm + 0.01
+    carpal = skeleton.carpal.name
     adjacent = [(f.parts[a].name, f.parts[b].name) for f in skeleton.fingers.values()
                 for a, b in zip(SEGMENTS[:-1], SEGMENTS[1:])]
+    adjacent += [(carpal, f.parts["metacarpal"].name) for f in skeleton.fingers.values()]
     widest = {p: (0.0, None) for p in adjacent}
     names = list(skeleton.fingers)
     pairs = []
@@ -61,6 +74,7 @@ def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
     for fa, fb in zip(names[:-1], names[1:]):
         pairs += [(skeleton.fingers[fa].parts[a].name, skeleton.fingers[fb].parts[b].name)
                   for a in SEGMENTS for b in SEGMENTS]
+    pairs += [(carpal, p.name) for p in skeleton.finger_parts()]
     worst = {p: (0.0, None) for p in pairs}
     for pose in poses:
         placed = _placed(skeleton, meshes, pose)
@@ -76,11 +90,15 @@ def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
                 widest[(a, b)] = (gap, pose)
     out = []
     for (a, b), (gap, pose) in widest.items():
-        where = f" at MCP {math.degrees(pose[0]):.0f}°, PIP {math.degrees(pose[1]):.0f}°" if pose else ""
         out.append(Finding(f"{a} / {b}", "in rolling contact", gap <= contact_limit,
-                           f"widest gap {gap:.3f} mm{where}, limit {contact_limit:.2f} mm"))
+                           f"widest gap {gap:.3f} mm{_where(pose)}, limit {contact_limit:.2f} mm"))
     for (a, b), (v, pose) in worst.items():
-        where = f" at MCP {math.degrees(pose[0]):.0f}°, PIP {math.degrees(pose[1]):.0f}°" if pose else ""
         out.append(Finding(f"{a} / {b}", "no interpenetration", v <= OVERLAP_MM3,
-                           f"largest overlap {v:.4f} mm³{where} over {len(poses)} poses"))
+                           f"largest overlap {v:.4f} mm³{_where(pose)} over {len(poses)} poses"))
     return out
+
+
+def _where(pose) -> str:
+    if not pose:
+        return ""
+    return f" at MCP {math.degrees(pose[0]):.0f}°, PIP {math.degrees(pose[1]):.0f}°, CMC {pose[2]:.0%} of range"

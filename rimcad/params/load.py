@@ -13,9 +13,9 @@ import yaml
 
 from rimcad.errors import InputError
 from rimcad.params import rules
-from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, ActuatorSpec, AlignmentSpec,
+from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, ActuatorSpec, AlignmentSpec, CmcSpec,
                                   FingerSpec, HandSpec, JointSpec, MaterialSpec, MeshSpec,
-                                  NitinolSpec, TendonSpec)
+                                  NitinolSpec, PalmSpec, TendonSpec)
 
 
 class _Reader:
@@ -82,8 +82,9 @@ def _bounds(lo, hi, lo_open, unit) -> str:
     return ""
 
 
-TOP_KEYS = ("name", "side", "joints", "fingers", "nitinol", "tendon", "actuator", "alignment", "print", "skin",
-            "mesh")
+TOP_KEYS = ("name", "side", "joints", "fingers", "palm", "nitinol", "tendon", "actuator", "alignment", "print",
+            "skin", "mesh")
+CMC_JOINTS = ("fixed", "rolling")
 
 
 def load_hand(path: str | Path) -> HandSpec:
@@ -179,6 +180,10 @@ def parse_hand(tree: object, file: str = "<parameters>") -> HandSpec:
         r.fail("tendon.knot_pocket_diameter_mm", "the knot pocket must be wider than the channel",
                tendon.knot_pocket_diameter_mm, f"> {tendon.channel_diameter_mm:g} mm")
 
+    path = "palm"
+    pm = r.mapping(top[path], path, tuple(PalmSpec.__dataclass_fields__))
+    palm = PalmSpec(**{k: r.length(pm, k, path, hi=100.0) for k in PalmSpec.__dataclass_fields__})
+
     path = "actuator"
     act = r.mapping(top[path], path, ("stall_torque_nm", "spool_radius_mm"))
     actuator = ActuatorSpec(r.number(act, "stall_torque_nm", path, lo=0.0, lo_open=True, hi=50.0, unit="N·m"),
@@ -201,7 +206,7 @@ def parse_hand(tree: object, file: str = "<parameters>") -> HandSpec:
                     r.number(m, "angular_tolerance_rad", "mesh", lo=0.01, hi=1.0, unit="rad"))
 
     spec = HandSpec(name=name, side=side, joints=joints, fingers=fingers, nitinol=nitinol,
-                    tendon=tendon, actuator=actuator, alignment=alignment, print_material=print_material,
+                    tendon=tendon, actuator=actuator, palm=palm, alignment=alignment, print_material=print_material,
                     min_wall_mm=min_wall, skin_material=skin, mesh=mesh, source=file)
     rules.check_hand(spec)
     return spec
@@ -211,7 +216,7 @@ def _finger(r: _Reader, node: object, finger: str) -> FingerSpec:
     path = f"fingers.{finger}"
     f = r.mapping(node, path, ("proximal_length_mm", "middle_length_mm", "distal_length_mm",
                                "metacarpal_length_mm", "carpal_offset_mm", "base_mm", "splay_deg",
-                               "width_mm", "height_mm"))
+                               "roll_deg", "cmc", "width_mm", "height_mm"))
     sections = {}
     for key in ("width_mm", "height_mm"):
         s = r.mapping(f[key], f"{path}.{key}", STATIONS)
@@ -225,9 +230,31 @@ def _finger(r: _Reader, node: object, finger: str) -> FingerSpec:
         carpal_offset_mm=r.number(f, "carpal_offset_mm", path, lo=0.0, hi=60.0, unit="mm"),
         base_mm=r.numbers(f, "base_mm", path, 3),
         splay_deg=r.number(f, "splay_deg", path, lo=-30.0, hi=30.0, unit="deg"),
+        roll_deg=r.number(f, "roll_deg", path, lo=-45.0, hi=45.0, unit="deg"),
+        cmc=_cmc(r, f["cmc"], f"{path}.cmc"),
         width_mm=sections["width_mm"],
         height_mm=sections["height_mm"],
     )
+
+
+def _cmc(r: _Reader, node: object, path: str) -> CmcSpec:
+    if not isinstance(node, dict) or "joint" not in node:
+        r.fail(f"{path}.joint" if isinstance(node, dict) else path, "missing key" if isinstance(node, dict)
+               else "must be a mapping", None if isinstance(node, dict) else node, f"joint: one of {list(CMC_JOINTS)}")
+    joint = r.text(node, "joint", path, CMC_JOINTS)
+    if joint == "fixed":
+        r.mapping(node, path, ("joint",))
+        return CmcSpec("fixed")
+    node = r.mapping(node, path, ("joint", "rolling_radius_mm", "rom_deg"))
+    top = rules.cmc_rom_max_deg()
+    lo, hi = r.numbers(node, "rom_deg", path, 2)
+    for value, label in ((lo, "0"), (hi, "1")):
+        if not 0.0 <= value <= top:
+            r.fail(f"{path}.rom_deg.{label}", "CMC flexion outside the paper's range (Table 2)", value,
+                   f"0 to {top:g} deg")
+    if hi <= lo:
+        r.fail(f"{path}.rom_deg", "the range must increase", [lo, hi], "[min, max] with min < max")
+    return CmcSpec("rolling", r.length(node, "rolling_radius_mm", path, hi=30.0), (lo, hi))
 
 
 def dump_hand(spec: HandSpec) -> dict:
@@ -237,7 +264,13 @@ def dump_hand(spec: HandSpec) -> dict:
         return {"proximal_length_mm": f.proximal_length_mm, "middle_length_mm": f.middle_length_mm,
                 "distal_length_mm": f.distal_length_mm, "metacarpal_length_mm": f.metacarpal_length_mm,
                 "carpal_offset_mm": f.carpal_offset_mm, "base_mm": list(f.base_mm), "splay_deg": f.splay_deg,
+                "roll_deg": f.roll_deg, "cmc": cmc(f.cmc),
                 "width_mm": dict(f.width_mm), "height_mm": dict(f.height_mm)}
+
+    def cmc(c: CmcSpec) -> dict:
+        if c.joint == "fixed":
+            return {"joint": "fixed"}
+        return {"joint": c.joint, "rolling_radius_mm": c.rolling_radius_mm, "rom_deg": list(c.rom_deg)}
 
     joints = {}
     for name, j in spec.joints.items():
@@ -250,6 +283,7 @@ def dump_hand(spec: HandSpec) -> dict:
         "nitinol": {k: getattr(spec.nitinol, k) for k in NitinolSpec.__dataclass_fields__},
         "tendon": {k: getattr(spec.tendon, k) for k in TendonSpec.__dataclass_fields__},
         "actuator": {k: getattr(spec.actuator, k) for k in ActuatorSpec.__dataclass_fields__},
+        "palm": {k: getattr(spec.palm, k) for k in PalmSpec.__dataclass_fields__},
         "alignment": {k: getattr(spec.alignment, k) for k in AlignmentSpec.__dataclass_fields__},
         "print": {"material": spec.print_material.name, "density_g_cm3": spec.print_material.density_g_cm3,
                   "min_wall_mm": spec.min_wall_mm},

@@ -32,6 +32,11 @@ def human_rom_max_deg(joint: str) -> float:
     return float(data.row("table6_rom", "joint", joint)["human_max_deg"])
 
 
+def cmc_rom_max_deg() -> float:
+    """The largest CMC flexion the paper's hand allows (Table 2: the 5th, 28–44°)."""
+    return max(float(r["rim_rom_max_deg"]) for r in data.table("table2_cmc") if r["rim_motion"] == "FL")
+
+
 def coupling_ratio() -> float:
     """theta_DIP / theta_PIP from Table 5's factors."""
     rows = {r["role"]: r for r in data.table("table5_dh_middle")}
@@ -88,17 +93,19 @@ def check_hand(spec) -> None:
                       f"the {part} phalanx is too short for its rolling radii (body {body:.2f} mm)",
                       getattr(f, f"{part}_length_mm"),
                       f"at least the rolling radii plus {MIN_BODY_MM:g} mm")
-        for joint in ("mcp", "pip", "dip"):
-            js = spec.joints[joint]
-            h = f.height_mm[joint]
-            r = js.rolling_radius_mm
-            need = 2 * (r * math.sin(math.radians(js.rom_deg[1] / 2)) + CONTACT_EDGE_MARGIN_MM)
+        rolling = [(j, spec.joints[j].rolling_radius_mm, spec.joints[j].rom_deg[1], f"height_mm.{j}", j)
+                   for j in ("mcp", "pip", "dip")]
+        if f.cmc.joint == "rolling":
+            rolling.append(("cmc", f.cmc.rolling_radius_mm, f.cmc.rom_deg[1], "height_mm.base", "base"))
+        for joint, r, top, key, station in rolling:
+            h = f.height_mm[station]
+            need = 2 * (r * math.sin(math.radians(top / 2)) + CONTACT_EDGE_MARGIN_MM)
             if not need <= h <= 2 * r:
-                _fail(spec, f"{path}.height_mm.{joint}",
+                _fail(spec, f"{path}.{key}",
                       f"the {joint.upper()} section height must hold the rolling arc over the whole range "
                       f"and not exceed the rolling circle", h, f"{need:.2f} to {2 * r:g} mm")
-            if f.width_mm[joint] < 4 * spec.min_wall_mm:
-                _fail(spec, f"{path}.width_mm.{joint}", "the joint is too narrow", f.width_mm[joint],
+            if f.width_mm[station] < 4 * spec.min_wall_mm:
+                _fail(spec, f"{path}.width_mm.{station}", "the joint is too narrow", f.width_mm[station],
                       f"≥ {4 * spec.min_wall_mm:g} mm (four minimum walls)")
     pip, dip = spec.joints["pip"], spec.joints["dip"]
     for js in (pip, dip):

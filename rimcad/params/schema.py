@@ -27,6 +27,15 @@ class JointSpec:
 
 
 @dataclass(frozen=True)
+class CmcSpec:
+    """The carpometacarpal joint of a ray (Table 2): fixed to the carpals, or rolling in flexion."""
+
+    joint: str  # "fixed" or "rolling"
+    rolling_radius_mm: float | None = None
+    rom_deg: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
 class FingerSpec:
     name: str
     proximal_length_mm: float  # Table 1 PIP-MCP, contact point to contact point
@@ -36,6 +45,8 @@ class FingerSpec:
     carpal_offset_mm: float  # DH frame 0 to the metacarpal base (Table 5 link 2)
     base_mm: tuple[float, float, float]  # DH frame 0 in the hand frame
     splay_deg: float  # turn of the ray about the hand's palmar axis, toward the thumb positive
+    roll_deg: float  # carpal arch: turn of the ray about its own axis, palmar face toward +z positive
+    cmc: CmcSpec
     width_mm: dict[str, float]
     height_mm: dict[str, float]
 
@@ -91,6 +102,18 @@ class AlignmentSpec:
 
 
 @dataclass(frozen=True)
+class PalmSpec:
+    """The carpal block: one seat per ray, merged into one arched part."""
+
+    carpal_depth_mm: float  # seat length behind each ray's DH frame 0, toward the wrist
+    carpal_width_mm: float  # seat width at the wrist face (seats taper to the metacarpal base)
+    carpal_height_mm: float  # seat height at the wrist face
+    mount_screw_diameter_mm: float  # clearance hole of the screws holding a fixed metacarpal
+    mount_pilot_diameter_mm: float  # pilot hole the screw cuts its thread in, in the metacarpal
+    mount_screw_depth_mm: float  # pilot depth into the metacarpal
+
+
+@dataclass(frozen=True)
 class MaterialSpec:
     name: str
     density_g_cm3: float
@@ -111,6 +134,7 @@ class HandSpec:
     nitinol: NitinolSpec
     tendon: TendonSpec
     actuator: ActuatorSpec
+    palm: PalmSpec
     alignment: AlignmentSpec
     print_material: MaterialSpec
     min_wall_mm: float

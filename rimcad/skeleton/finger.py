@@ -16,7 +16,7 @@ import numpy as np
 
 from rimcad.params import rules
 from rimcad.params.schema import FingerSpec, HandSpec
-from rimcad.skeleton.frames import apply, craig_chain, rot_y, translate
+from rimcad.skeleton.frames import apply, craig_chain, rot_x, rot_y, translate
 from rimcad.skeleton.parts import Band, Feature, Groove, PartGeometry, RollingEnd
 from rimcad.skeleton.rolling import joint_transform
 
@@ -39,29 +39,43 @@ class FingerSkeleton:
     metacarpal_length_mm: float
     body_mm: dict[str, float]
     dip_per_pip: float
+    cmc_radius_mm: float | None  # None: the metacarpal is fixed to the carpal block
+    cmc_rom_deg: tuple[float, float] | None
+    seat: PartGeometry  # this ray's seat in the carpal block, in its own frame
+    seat_frame: np.ndarray  # the seat's frame in the hand frame
 
     # -- kinematics -----------------------------------------------------------------------
-    def chain_rows(self, mcp_rad: float, pip_rad: float) -> list[tuple[float, float]]:
-        """Table 5's rows (a_mm, theta_rad) for this finger at a pose."""
+    def chain_rows(self, mcp_rad: float, pip_rad: float, cmc_rad: float = 0.0) -> list[tuple[float, float]]:
+        """Table 5's rows (a_mm, theta_rad) for this finger at a pose. A rolling CMC joint
+        (Table 2: 4th, 5th) adds its two half turns between the carpal and the metacarpal."""
         dip = self.dip_per_pip * pip_rad
         r = self.radii_mm
-        return [(0.0, 0.0), (self.carpal_offset_mm, 0.0), (self.metacarpal_length_mm, mcp_rad / 2),
-                (2 * r["mcp"], mcp_rad / 2), (self.body_mm["proximal"], pip_rad / 2), (2 * r["pip"], pip_rad / 2),
-                (self.body_mm["middle"], dip / 2), (2 * r["dip"], dip / 2), (self.body_mm["distal"], 0.0)]
+        rc = self.cmc_radius_mm
+        if rc is None:
+            base = [(0.0, 0.0), (self.carpal_offset_mm, 0.0), (self.metacarpal_length_mm, mcp_rad / 2)]
+        else:
+            base = [(0.0, 0.0), (self.carpal_offset_mm - rc, cmc_rad / 2), (2 * rc, cmc_rad / 2),
+                    (self.metacarpal_length_mm - rc, mcp_rad / 2)]
+        return base + [(2 * r["mcp"], mcp_rad / 2), (self.body_mm["proximal"], pip_rad / 2), (2 * r["pip"], pip_rad / 2),
+                       (self.body_mm["middle"], dip / 2), (2 * r["dip"], dip / 2), (self.body_mm["distal"], 0.0)]
 
-    def part_poses(self, mcp_rad: float = 0.0, pip_rad: float = 0.0) -> dict[str, np.ndarray]:
-        """Each part's frame in the finger's DH frame 0."""
+    def part_poses(self, mcp_rad: float = 0.0, pip_rad: float = 0.0, cmc_rad: float = 0.0) -> dict[str, np.ndarray]:
+        """Each part's frame in the finger's DH frame 0 (``cmc_rad`` is ignored for a fixed CMC)."""
         dip = self.dip_per_pip * pip_rad
         r = self.radii_mm
-        meta = translate(self.carpal_offset_mm)
-        prox = meta @ translate(self.metacarpal_length_mm) @ joint_transform(r["mcp"], mcp_rad)
+        rc = self.cmc_radius_mm
+        if rc is None:
+            meta = translate(self.carpal_offset_mm)
+        else:  # the metacarpal's origin is its proximal rolling centre
+            meta = translate(self.carpal_offset_mm - rc) @ joint_transform(rc, cmc_rad)
+        prox = meta @ translate(self.parts["metacarpal"].length_mm) @ joint_transform(r["mcp"], mcp_rad)
         mid = prox @ translate(self.body_mm["proximal"]) @ joint_transform(r["pip"], pip_rad)
         dist = mid @ translate(self.body_mm["middle"]) @ joint_transform(r["dip"], dip)
         return {"metacarpal": meta, "proximal": prox, "middle": mid, "distal": dist}
 
-    def tip(self, mcp_rad: float = 0.0, pip_rad: float = 0.0) -> np.ndarray:
+    def tip(self, mcp_rad: float = 0.0, pip_rad: float = 0.0, cmc_rad: float = 0.0) -> np.ndarray:
         """The fingertip point in the finger's DH frame 0."""
-        return craig_chain(self.chain_rows(mcp_rad, pip_rad))[:3, 3].copy()
+        return craig_chain(self.chain_rows(mcp_rad, pip_rad, cmc_rad))[:3, 3].copy()
 
     def in_hand(self, points) -> np.ndarray:
         return apply(self.base, points)
@@ -146,12 +160,17 @@ def build_finger(spec: HandSpec, finger: FingerSpec) -> FingerSkeleton:
     layout = _Layout(spec, finger, radii, coupling, body)
     parts = {seg: layout.part(seg) for seg in SEGMENTS}
     bx, by, bz = finger.base_mm
-    # Splay turns the ray in the palm plane (about the palmar axis y), positive toward the thumb (+z).
-    base = translate(bx, by, bz) @ rot_y(-math.radians(finger.splay_deg))
+    # Splay turns the ray in the palm plane (about the palmar axis y), positive toward the thumb
+    # (+z); the arch roll then turns it about its own axis (x).
+    base = translate(bx, by, bz) @ rot_y(-math.radians(finger.splay_deg)) @ rot_x(math.radians(finger.roll_deg))
+    rolling = finger.cmc.joint == "rolling"
     return FingerSkeleton(
         name=finger.name, base=base, parts=parts, radii_mm=radii, coupling_radii_mm=coupling,
         rom_deg={k: v.rom_deg for k, v in j.items()}, carpal_offset_mm=finger.carpal_offset_mm,
-        metacarpal_length_mm=finger.metacarpal_length_mm, body_mm=body, dip_per_pip=rules.coupling_ratio())
+        metacarpal_length_mm=finger.metacarpal_length_mm, body_mm=body, dip_per_pip=rules.coupling_ratio(),
+        cmc_radius_mm=finger.cmc.rolling_radius_mm if rolling else None,
+        cmc_rom_deg=finger.cmc.rom_deg if rolling else None,
+        seat=layout.seat(), seat_frame=base @ translate(-spec.palm.carpal_depth_mm))
 
 
 class _Layout:
@@ -161,7 +180,12 @@ class _Layout:
         self.spec, self.f, self.r, self.rr, self.body = spec, finger, radii, coupling, body
         self.ch = spec.tendon.channel_diameter_mm
         self.wall = spec.min_wall_mm
-        self.lengths = {"metacarpal": finger.metacarpal_length_mm, "proximal": body["proximal"],
+        self.rolling_cmc = finger.cmc.joint == "rolling"
+        if self.rolling_cmc:
+            self.r = {**radii, "cmc": finger.cmc.rolling_radius_mm}
+        # A metacarpal on a rolling CMC has its origin at its proximal rolling centre, as a phalanx.
+        meta = finger.metacarpal_length_mm - (self.r["cmc"] if self.rolling_cmc else 0.0)
+        self.lengths = {"metacarpal": meta, "proximal": body["proximal"],
                         "middle": body["middle"], "distal": body["distal"]}
         self.stations = {"metacarpal": ("base", "mcp"), "proximal": ("mcp", "pip"),
                          "middle": ("pip", "dip"), "distal": ("dip", "tip")}
@@ -170,7 +194,10 @@ class _Layout:
     def part(self, seg: str) -> PartGeometry:
         p0, p1 = self.stations[seg]
         length = self.lengths[seg]
-        prox = None if seg == "metacarpal" else self.rolling_end(p0, 0.0, -1)
+        if seg == "metacarpal":
+            prox = self.rolling_end("cmc", 0.0, -1) if self.rolling_cmc else None
+        else:
+            prox = self.rolling_end(p0, 0.0, -1)
         dist = None if seg == "distal" else self.rolling_end(p1, length, +1)
         shell = PartGeometry(
             name=f"{self.f.name}_{seg}", finger=self.f.name, segment=seg, length_mm=length,
@@ -278,22 +305,91 @@ class _Layout:
         e = self.run_height(part)
         for name, z in (("flexion", 0.0), ("lumbrical", self.spec.tendon.lumbrical_lateral_mm)):
             mouth, inner = self.mouth(part, True, z)
-            feats.append(Feature(name, "tendon_channel", ((0.0, e, z), inner, mouth), self.ch,
+            if self.rolling_cmc:  # in from the carpal block across the CMC joint, palmar of its contact
+                m0, i0 = self.mouth(part, False, z)
+                pts = (m0, i0, inner, mouth)
+            else:  # in straight through the base face from the carpal block's channel
+                pts = ((0.0, e, z), inner, mouth)
+            feats.append(Feature(name, "tendon_channel", pts, self.ch,
                                  f"tendon.{'lumbrical_lateral_mm' if z else 'channel_clearance_mm'}",
                                  open_start=True, open_end=True))
+        if self.rolling_cmc:  # two wires for return, fixed here, free in the carpal block (section 2.2.2)
+            feats += self.fixed_pair(part, "nitinol_cmc_fixed")
+        else:
+            pilot = self.spec.palm.mount_pilot_diameter_mm
+            for key, (y, z) in self.mount_screws().items():
+                feats.append(Feature(f"mount_pilot_{key}", "screw_hole",
+                                     ((0.0, y, z), (self.spec.palm.mount_screw_depth_mm, y, z)), pilot,
+                                     "palm.mount_pilot_diameter_mm", open_start=True))
         return feats, []
+
+    def mount_screws(self) -> dict[str, tuple[float, float]]:
+        """Two screws hold a fixed metacarpal to its seat (Table 2: 2nd and 3rd fixed), on the
+        dorsal side of the base, away from the palmar tendon channels."""
+        d = self.spec.palm.mount_screw_diameter_mm
+        w, h = self.f.width_mm["base"], self.f.height_mm["base"]
+        y = -(h / 2 - self.wall - d / 2)
+        z = w / 2 - self.wall - d / 2
+        return {"pos": (y, z), "neg": (y, -z)}
+
+    def fixed_pair(self, part: PartGeometry, name: str) -> list[Feature]:
+        """Two wires crimped just past the part's proximal rolling centre, leaving across it."""
+        n = self.spec.nitinol
+        feats = []
+        for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
+            x0 = self.wall
+            pocket_end = x0 + n.crimp_sleeve_length_mm + 2 * n.crimp_clearance_mm
+            feats.append(self.bore(f"{name}_{key}", [(pocket_end, 0.0, z), (x0, 0.0, z),
+                                                     (self.end_x(part, False, z), 0.0, z)],
+                                   open_end=True, joins=(f"{name}_{key}_pocket",)))
+            feats += self.crimp(f"{name}_{key}", x0, z, +1)
+        return feats
+
+    def seat(self) -> PartGeometry:
+        """This ray's seat in the carpal block: from the wrist face to the metacarpal's base,
+        a flat face for a fixed CMC, a rolling surface (with the tongue) for a rolling one.
+        Its frame is the ray's DH frame 0 moved back by the seat depth."""
+        pm = self.spec.palm
+        depth = pm.carpal_depth_mm
+        if self.rolling_cmc:
+            length = depth + self.f.carpal_offset_mm - self.r["cmc"]
+            dist = self.rolling_end("cmc", length, +1)
+        else:
+            length = depth + self.f.carpal_offset_mm
+            dist = None
+        shell = PartGeometry(
+            name=f"carpal_{self.f.name}", finger=self.f.name, segment="carpal", length_mm=length,
+            proximal_end=None, distal_end=dist, distal_flat=not self.rolling_cmc,
+            width_mm=(pm.carpal_width_mm, self.f.width_mm["base"]),
+            height_mm=(pm.carpal_height_mm, self.f.height_mm["base"]))
+        feats = []
+        meta_e = self.run_height(self.part("metacarpal"))
+        for name, z in (("flexion", 0.0), ("lumbrical", self.spec.tendon.lumbrical_lateral_mm)):
+            # Every tendon leaves the block through its own channel, straight to the wrist face.
+            if self.rolling_cmc:
+                mouth, inner = self.mouth(shell, True, z)
+                pts = (mouth, inner, (0.0, inner[1], z))[::-1]
+            else:
+                pts = ((0.0, meta_e, z), (length, meta_e, z))
+            feats.append(Feature(f"{name}_exit", "tendon_channel", tuple(pts), self.ch,
+                                 "palm.carpal_height_mm", open_start=True, open_end=True))
+        if self.rolling_cmc:
+            n = self.spec.nitinol
+            for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
+                tip = self.end_x(shell, True, z)
+                feats.append(self.bore(f"nitinol_cmc_free_{key}", [(tip, 0.0, z), (tip - n.free_end_length_mm, 0.0, z)],
+                                       open_start=True))
+        else:
+            for key, (y, z) in self.mount_screws().items():
+                feats.append(Feature(f"mount_screw_{key}", "screw_hole", ((0.0, y, z), (length, y, z)),
+                                     pm.mount_screw_diameter_mm, "palm.mount_screw_diameter_mm",
+                                     open_start=True, open_end=True))
+        return PartGeometry(**{**shell.__dict__, "features": tuple(feats)})
 
     def features_proximal(self, part):
         n, t = self.spec.nitinol, self.spec.tendon
         L = part.length_mm
-        feats, grooves = [], []
-        for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
-            x0 = self.wall
-            pocket_end = x0 + n.crimp_sleeve_length_mm + 2 * n.crimp_clearance_mm
-            feats.append(self.bore(f"nitinol_fixed_{key}", [(pocket_end, 0.0, z), (x0, 0.0, z),
-                                                           (self.end_x(part, False, z), 0.0, z)],
-                                   open_end=True, joins=(f"nitinol_fixed_{key}_pocket",)))
-            feats += self.crimp(f"nitinol_fixed_{key}", x0, z, +1)
+        feats, grooves = self.fixed_pair(part, "nitinol_fixed"), []
         tip = self.end_x(part, True, 0.0)
         feats.append(self.bore("nitinol_free", [(tip, 0.0, 0.0), (tip - n.free_end_length_mm, 0.0, 0.0)],
                                open_start=True))

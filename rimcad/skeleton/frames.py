@@ -18,6 +18,13 @@ def rot_z(angle_rad: float) -> np.ndarray:
     return t
 
 
+def rot_x(angle_rad: float) -> np.ndarray:
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    t = np.eye(4)
+    t[1:3, 1:3] = ((c, -s), (s, c))
+    return t
+
+
 def rot_y(angle_rad: float) -> np.ndarray:
     c, s = np.cos(angle_rad), np.sin(angle_rad)
     t = np.eye(4)

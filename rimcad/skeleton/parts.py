@@ -63,11 +63,12 @@ class PartGeometry:
     segment: str  # metacarpal, proximal, middle, distal
     length_mm: float  # axis length from the origin to the distal centre (or tip)
     proximal_end: RollingEnd | None  # None: a flat base face at x = 0
-    distal_end: RollingEnd | None  # None: the fingertip, its farthest point at x = length
+    distal_end: RollingEnd | None  # None: the fingertip (farthest point at x = length), or flat
     width_mm: tuple[float, float]  # at x ≤ 0 and at x ≥ length, linear between
     height_mm: tuple[float, float]
     features: tuple[Feature, ...] = field(default=())
     grooves: tuple["Groove", ...] = field(default=())
+    distal_flat: bool = False  # with no distal rolling end: a flat face at x = length, not a tip
 
     def half_height(self, x) -> np.ndarray:
         return _taper(x, self.length_mm, self.height_mm) / 2
