@@ -25,7 +25,7 @@ from pathlib import Path
 import yaml
 
 from rimcad import __version__
-from rimcad.atomic import write_text
+from rimcad.atomic import write_bytes, write_text
 from rimcad.errors import InputError
 from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
@@ -186,6 +186,15 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             "triangles": res["triangles"] if res else old["triangles"],
             "cache_key": key,
         })
+    # The assembled hand for viewers, from the part meshes just written (no CAD kernel).
+    from rimcad.mesh.assembly import glb_bytes
+
+    glb_rel = f"assembly/{spec.name}.glb"
+    stl = {a["name"]: out_dir / a["files"]["stl"] for a in artifacts}
+    write_bytes(out_dir / glb_rel, glb_bytes(skeleton, stl))
+    artifacts.append({"name": f"{spec.name}_assembly", "kind": "assembly", "files": {"glb": glb_rel},
+                      "sha256": {"glb": _sha256(out_dir / glb_rel)}, "pose": "neutral",
+                      "parts": [a["name"] for a in artifacts]})
     manifest = {
         "hand": spec.name,
         "side": spec.side,
@@ -193,9 +202,9 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
         "params_file": RESOLVED,
         "rimcad_version": __version__,
         "artifacts": artifacts,
-        "totals": {"parts": len(artifacts),
-                   "volume_mm3": round(sum(a["volume_mm3"] for a in artifacts), 3),
-                   "mass_g": round(sum(a["mass_g"] for a in artifacts), 3)},
+        "totals": {"parts": len(parts),
+                   "volume_mm3": round(sum(a.get("volume_mm3", 0.0) for a in artifacts), 3),
+                   "mass_g": round(sum(a.get("mass_g", 0.0) for a in artifacts), 3)},
     }
     # Files a previous build listed that this one does not are stale: remove them.
     listed = {rel for a in artifacts for rel in a["files"].values()}

@@ -80,11 +80,26 @@ def check_build(folder: Path) -> Report:
         if sound and name in expected:
             meshes[name] = to_manifold(mesh)
             report.findings += _features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
+    for entry in (a for a in artifacts if a.get("kind") == "assembly"):
+        report.findings += _assembly(folder, entry, set(expected))
     if set(meshes) == set(expected):
         report.findings += check_interference(skeleton, meshes)
     else:
         add(Finding("hand", "interference across the ROM", False, "skipped: some part meshes are missing or invalid"))
     return report
+
+
+def _assembly(folder: Path, entry: dict, parts: set[str]) -> list[Finding]:
+    """The GLB loads and holds one named node per part."""
+    import trimesh
+
+    path = folder / entry["files"]["glb"]
+    if not path.is_file():
+        return [Finding(entry["name"], "glb file present", False, f"{entry['files']['glb']} is missing")]
+    scene = trimesh.load(path, file_type="glb", force="scene")
+    nodes = set(scene.graph.nodes_geometry)
+    return [Finding(entry["name"], "glb has every part", nodes == parts,
+                    f"{len(nodes)} nodes for {len(parts)} parts")]
 
 
 def _features(part, solid, tendon_diameter_mm: float) -> list[Finding]:

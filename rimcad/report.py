@@ -38,11 +38,12 @@ def print_summary(result) -> None:
                         f"{result.seconds:.1f} s")
     for col in ("part", "volume mm³", "mass g", "triangles", "status"):
         table.add_column(col, justify="left" if col in ("part", "status") else "right")
-    for a in m["artifacts"]:
+    for a in (a for a in m["artifacts"] if a["kind"] == "part"):
         status = "cached" if a["name"] in result.cached else f"built {result.part_seconds.get(a['name'], 0):.2f} s"
         table.add_row(a["name"], f"{a['volume_mm3']:.1f}", f"{a['mass_g']:.2f}", str(a["triangles"]), status)
     t = m["totals"]
     table.add_row(f"total ({t['parts']} parts)", f"{t['volume_mm3']:.1f}", f"{t['mass_g']:.2f}", "", "", style="bold")
     console.print(table)
-    console.print(f"output: {result.out_dir} (manifest.json, parts/*.step, parts/*.stl); "
-                  f"material {result.spec.print_material.name} at {result.spec.print_material.density_g_cm3} g/cm³")
+    console.print(f"output: {result.out_dir} (manifest.json, parts/*.step, parts/*.stl, assembly/*.glb); "
+                  f"material {result.spec.print_material.name} at {result.spec.print_material.density_g_cm3} g/cm³, "
+                  f"solid parts (a print's infill makes them lighter)")

@@ -144,3 +144,19 @@ def test_cli_build_prints_a_summary_and_the_manifest_lists_relative_paths(built)
         for rel in a["files"].values():
             assert not Path(rel).is_absolute()
     assert str(ROOT) not in text  # a build folder can be moved
+
+
+def test_the_assembly_glb_places_every_part_named(built):
+    import trimesh
+
+    entry = next(a for a in built.manifest["artifacts"] if a["kind"] == "assembly")
+    scene = trimesh.load(built.out_dir / entry["files"]["glb"], file_type="glb", force="scene")
+    assert set(scene.graph.nodes_geometry) == {a["name"] for a in built.manifest["artifacts"] if a["kind"] == "part"}
+    # Metres, as glTF expects: the neutral hand is about 0.2 m long.
+    assert 0.15 < scene.extents.max() < 0.3
+
+
+def test_output_files_are_ordinary_files(built):
+    for f in built.out_dir.rglob("*"):
+        if f.is_file():
+            assert f.stat().st_mode & 0o044 == 0o044, f  # readable by others, as a plain write

@@ -1,0 +1,40 @@
+"""The assembled hand for viewers: every part's mesh placed by the skeleton in the neutral
+pose, one named, coloured node per part, as a GLB (glTF binary, metres as glTF expects)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from rimcad.mesh.validity import load_stl
+from rimcad.skeleton import SEGMENTS, Skeleton
+
+# Design choice: one colour per kind of part, so a viewer tells them apart at a glance.
+COLOURS = {"carpal": (196, 170, 120), "metacarpal": (214, 196, 160), "proximal": (230, 214, 180),
+           "middle": (238, 224, 196), "distal": (246, 236, 214)}
+MM_TO_M = 0.001
+
+
+def part_frames(skeleton: Skeleton, pose=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
+    """Each part's frame in the hand frame (mm) at one pose (MCP, PIP, CMC in radians)."""
+    mcp, pip, cmc = pose
+    frames = {skeleton.carpal.name: np.eye(4)}
+    for finger in skeleton.fingers.values():
+        for seg, t in finger.part_poses(mcp, pip, cmc).items():
+            frames[finger.parts[seg].name] = finger.base @ t
+    return frames
+
+
+def glb_bytes(skeleton: Skeleton, stl_files: dict[str, Path]) -> bytes:
+    scene = trimesh.Scene()
+    frames = part_frames(skeleton)
+    segments = {skeleton.carpal.name: "carpal"}
+    segments.update({f.parts[s].name: s for f in skeleton.fingers.values() for s in SEGMENTS})
+    for name in frames:
+        mesh = load_stl(stl_files[name])
+        mesh.visual.face_colors = (*COLOURS[segments[name]], 255)
+        scale = np.diag([MM_TO_M, MM_TO_M, MM_TO_M, 1.0])
+        scene.add_geometry(mesh, node_name=name, geom_name=name, transform=scale @ frames[name])
+    return scene.export(file_type="glb")
