@@ -22,14 +22,17 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from rimcad import __version__
 from rimcad.atomic import write_bytes, write_text
 from rimcad.errors import InputError
+from rimcad.mesh.assembly import glb_bytes, part_colours, part_frames
 from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.skeleton import Skeleton, build_skeleton
+from rimcad.workers import run_assembly, run_part
 
 MANIFEST = "manifest.json"
 RESOLVED = "params.resolved.yaml"
@@ -87,6 +90,35 @@ def _reusable(entry: dict | None, key: str, out_dir: Path) -> bool:
                for fmt, rel in entry.get("files", {}).items())
 
 
+class _InProcess:
+    """The executor interface, run here: for one worker, no process is worth starting."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def map(self, fn, tasks):
+        return (fn(t) for t in tasks)
+
+    def submit(self, fn, arg):
+        future = cf.Future()
+        future.set_result(fn(arg))
+        return future
+
+
+def _executor(workers: int):
+    if workers == 1:
+        return _InProcess()
+    # forkserver, not fork: a process forked after OCCT has run a boolean can deadlock in
+    # OCCT's thread pool. The server only imports the kernel (once, preloaded), then forks each
+    # worker from that clean state, saving a 2 s import per worker.
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["rimcad.cad.artifact"])
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+
+
 def prepare(params: str | Path) -> Skeleton:
     """Load, validate and lay out the hand; raises InputError before anything is written."""
     return build_skeleton(load_hand(params))
@@ -125,35 +157,40 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
         shutil.rmtree(staging)  # left by an interrupted build; never part of the output
     results: dict[str, dict] = {}
     todo = [(p, k, f) for p, k, f, reuse in plan if not reuse]
+    # The assembly STEP holds every part: its key is theirs together with where they sit.
+    frames = part_frames(skeleton)
+    assembly_name = f"{spec.name}_assembly"
+    assembly_files = {"step": f"assembly/{spec.name}.step", "glb": f"assembly/{spec.name}.glb"}
+    assembly_key = hashlib.sha256(canonical_json({
+        "parts": [k for _, k, _, _ in plan], "code": code,
+        "frames": {n: np.round(t, 9).tolist() for n, t in frames.items()}}).encode()).hexdigest()
+    old_assembly = previous.get(assembly_name)
+    assembly_todo = not (old_assembly and old_assembly.get("cache_key") == assembly_key
+                         and _sha256(out_dir / assembly_files["step"]) == old_assembly["sha256"].get("step"))
     if reporter:
-        reporter.start(len(plan))
+        reporter.start(len(plan) + 1)
         for p, _, _, reuse in plan:
             if reuse:
                 reporter.advance(p.name, cached=True)
+        if not assembly_todo:
+            reporter.advance(assembly_name, cached=True)
     try:
-        if todo:
+        if todo or assembly_todo:
             staging.mkdir(parents=True, exist_ok=True)
             tasks = [(p, spec.mesh, {fmt: staging / rel for fmt, rel in f.items()}) for p, _, f in todo]
+            rebuilt = {p.name for p, _, _ in todo}
+            steps = {p.name: (staging if p.name in rebuilt else out_dir) / f["step"] for p, _, f, _ in plan}
+            assembly_task = (spec.name, frames, steps, part_colours(skeleton), staging / assembly_files["step"])
             workers = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
-            if workers == 1:
-                from rimcad.workers import run_part
-                for task in tasks:
-                    name, res = run_part(task)
+            with _executor(workers) as pool:
+                for name, res in pool.map(run_part, tasks):
                     results[name] = res
                     if reporter:
                         reporter.advance(name, cached=False)
-            else:
-                # forkserver, not fork: a process forked after OCCT has run a boolean can deadlock
-                # in OCCT's thread pool. The server only imports the kernel (once, preloaded),
-                # then forks each worker from that clean state, saving a 2 s import per worker.
-                ctx = multiprocessing.get_context("forkserver")
-                ctx.set_forkserver_preload(["rimcad.cad.artifact"])
-                from rimcad.workers import run_part
-                with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                    for name, res in pool.map(run_part, tasks):
-                        results[name] = res
-                        if reporter:
-                            reporter.advance(name, cached=False)
+                if assembly_todo:  # after every part, since it reads their files
+                    pool.submit(run_assembly, assembly_task).result()
+                    if reporter:
+                        reporter.advance(assembly_name, cached=False)
     finally:
         if reporter:
             reporter.stop()
@@ -163,6 +200,9 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             target = out_dir / rel
             target.parent.mkdir(parents=True, exist_ok=True)
             os.replace(staging / rel, target)
+    if assembly_todo:
+        (out_dir / "assembly").mkdir(parents=True, exist_ok=True)
+        os.replace(staging / assembly_files["step"], out_dir / assembly_files["step"])
     if staging.exists():
         shutil.rmtree(staging)
 
@@ -186,15 +226,12 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             "triangles": res["triangles"] if res else old["triangles"],
             "cache_key": key,
         })
-    # The assembled hand for viewers, from the part meshes just written (no CAD kernel).
-    from rimcad.mesh.assembly import glb_bytes
-
-    glb_rel = f"assembly/{spec.name}.glb"
+    # The GLB for viewers comes from the part meshes just written (no CAD kernel, cheap).
     stl = {a["name"]: out_dir / a["files"]["stl"] for a in artifacts}
-    write_bytes(out_dir / glb_rel, glb_bytes(skeleton, stl))
-    artifacts.append({"name": f"{spec.name}_assembly", "kind": "assembly", "files": {"glb": glb_rel},
-                      "sha256": {"glb": _sha256(out_dir / glb_rel)}, "pose": "neutral",
-                      "parts": [a["name"] for a in artifacts]})
+    write_bytes(out_dir / assembly_files["glb"], glb_bytes(skeleton, stl))
+    artifacts.append({"name": assembly_name, "kind": "assembly", "files": assembly_files,
+                      "sha256": {fmt: _sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
+                      "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key})
     manifest = {
         "hand": spec.name,
         "side": spec.side,

@@ -93,13 +93,24 @@ def _assembly(folder: Path, entry: dict, parts: set[str]) -> list[Finding]:
     """The GLB loads and holds one named node per part."""
     import trimesh
 
+    out = []
+    for fmt, rel in entry["files"].items():
+        f = folder / rel
+        same = f.is_file() and hashlib.sha256(f.read_bytes()).hexdigest() == entry.get("sha256", {}).get(fmt)
+        out.append(Finding(entry["name"], f"{fmt} file unchanged", same, f"{rel} matches the manifest's sha256"))
     path = folder / entry["files"]["glb"]
-    if not path.is_file():
-        return [Finding(entry["name"], "glb file present", False, f"{entry['files']['glb']} is missing")]
-    scene = trimesh.load(path, file_type="glb", force="scene")
-    nodes = set(scene.graph.nodes_geometry)
-    return [Finding(entry["name"], "glb has every part", nodes == parts,
-                    f"{len(nodes)} nodes for {len(parts)} parts")]
+    if path.is_file():
+        scene = trimesh.load(path, file_type="glb", force="scene")
+        nodes = set(scene.graph.nodes_geometry)
+        out.append(Finding(entry["name"], "glb has every part", nodes == parts,
+                           f"{len(nodes)} nodes for {len(parts)} parts"))
+    step = folder / entry["files"].get("step", "")
+    if step.is_file():
+        text = step.read_text(encoding="utf-8", errors="replace")
+        named = {p for p in parts if f"PRODUCT('{p}'" in text}
+        out.append(Finding(entry["name"], "step names every part", named == parts,
+                           f"{len(named)} of {len(parts)} parts named"))
+    return out
 
 
 def _features(part, solid, tendon_diameter_mm: float) -> list[Finding]:

@@ -13,3 +13,10 @@ def run_part(args: tuple) -> tuple[str, dict]:
 
     part, mesh, files = args
     return part.name, build_part(part, mesh, files)
+
+
+def run_assembly(args: tuple) -> str:
+    from rimcad.cad.assembly import write_assembly_step
+
+    write_assembly_step(*args)
+    return str(args[-1])

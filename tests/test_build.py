@@ -73,8 +73,9 @@ def test_changing_one_finger_rebuilds_that_finger_only(build_copy, tmp_path):
     assert len(result.cached) == 16
     after = _hashes(build_copy)
     changed_files = {k for k in after if after[k] != before.get(k)}
+    # The part, and the assembly that holds it; nothing else.
     assert changed_files == {"parts/ring_distal.step", "parts/ring_distal.stl", "manifest.json",
-                             "params.resolved.yaml"}
+                             "params.resolved.yaml", "assembly/rim_hand.step", "assembly/rim_hand.glb"}
 
     # A longer proximal phalanx moves the ring's middle and distal phalanges in the hand, but
     # their own shapes (in their part frames) do not change, so they are not rebuilt.
@@ -146,10 +147,15 @@ def test_cli_build_prints_a_summary_and_the_manifest_lists_relative_paths(built)
     assert str(ROOT) not in text  # a build folder can be moved
 
 
-def test_the_assembly_glb_places_every_part_named(built):
+def test_the_assembly_places_every_part_named(built):
     import trimesh
 
     entry = next(a for a in built.manifest["artifacts"] if a["kind"] == "assembly")
+    step = (built.out_dir / entry["files"]["step"]).read_text()
+    for a in built.manifest["artifacts"]:
+        if a["kind"] == "part":
+            assert f"PRODUCT('{a['name']}'" in step
+    assert "2000-01-01T00:00:00" in step  # the fixed stamp: two builds give the same bytes
     scene = trimesh.load(built.out_dir / entry["files"]["glb"], file_type="glb", force="scene")
     assert set(scene.graph.nodes_geometry) == {a["name"] for a in built.manifest["artifacts"] if a["kind"] == "part"}
     # Metres, as glTF expects: the neutral hand is about 0.2 m long.

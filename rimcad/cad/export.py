@@ -25,6 +25,57 @@ from rimcad.params.schema import MeshSpec
 FIXED_STAMP = "2000-01-01T00:00:00"
 _STAMP = re.compile(r"(FILE_NAME\('[^']*',)'[^']*'")
 _PRODUCT = re.compile(r"PRODUCT\('[^']*',\s*'[^']*'")
+_NAUO = re.compile(r"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'")
+
+
+_ENTITY = re.compile(r"^#(\d+) = ", re.M)
+_REF = re.compile(r"#(\d+)")
+_STYLE_GROUP = "MECHANICAL_DESIGN_GEOMETRIC_PRESENTATION_REPRESENTATION("
+
+
+def fixed_header(text: str) -> str:
+    """A STEP file's text made reproducible: the time stamp fixed, assembly occurrence ids
+    numbered in order of appearance (OCCT counts them per process), and colour styles in a
+    canonical order (OCCT writes them in the order of a hash map keyed by memory address)."""
+    text = _STAMP.sub(lambda m: f"{m.group(1)}'{FIXED_STAMP}'", text, count=1)
+    counter = iter(range(1, 1 << 30))
+    text = _NAUO.sub(lambda m: f"NEXT_ASSEMBLY_USAGE_OCCURRENCE('{next(counter)}'", text)
+    return _sorted_styles(text)
+
+
+def _sorted_styles(text: str) -> str:
+    """Sort the trailing colour-style groups by the shape each one styles, and renumber them.
+
+    Each group is one presentation representation followed by its styled item and the chain of
+    entities down to the colour; nothing outside the groups refers into them.
+    """
+    start = text.find(f"= {_STYLE_GROUP}")
+    if start < 0:
+        return text
+    start = text.rfind("\n", 0, start) + 1
+    end = text.index("ENDSEC;", start)
+    body = text[start:end]
+    cuts = [m.start() for m in _ENTITY.finditer(body)] + [len(body)]
+    entities = [body[a:b] for a, b in zip(cuts[:-1], cuts[1:])]
+    groups: list[list[str]] = []
+    for e in entities:
+        if _STYLE_GROUP in e or not groups:
+            groups.append([])
+        groups[-1].append(e)
+
+    def target(group: list[str]) -> int:
+        styled = next(e for e in group if "STYLED_ITEM(" in e)
+        return int(_REF.findall(styled.split("=", 1)[1])[-1])
+
+    groups.sort(key=target)
+    ordered = [e for g in groups for e in g]
+    first = min(int(_ENTITY.match(e).group(1)) for e in ordered)
+    renumber = {int(_ENTITY.match(e).group(1)): first + i for i, e in enumerate(ordered)}
+
+    def fix(m: re.Match) -> str:
+        return f"#{renumber.get(int(m.group(1)), int(m.group(1)))}"
+
+    return text[:start] + "".join(_REF.sub(fix, e) for e in ordered) + text[end:]
 
 
 def write_step(solid: cq.Solid, path: Path, name: str, mesh: MeshSpec) -> None:
@@ -33,8 +84,7 @@ def write_step(solid: cq.Solid, path: Path, name: str, mesh: MeshSpec) -> None:
     writer.Transfer(solid.wrapped, STEPControl_AsIs)
     if writer.Write(str(path)) != IFSelect_RetDone:
         raise RuntimeError(f"STEP export of {name} failed")
-    text = path.read_text(encoding="utf-8")
-    text = _STAMP.sub(lambda m: f"{m.group(1)}'{FIXED_STAMP}'", text, count=1)
+    text = fixed_header(path.read_text(encoding="utf-8"))
     text = _PRODUCT.sub(f"PRODUCT('{name}','{name}'", text, count=1)
     path.write_text(text, encoding="utf-8")
 

@@ -27,14 +27,25 @@ def part_frames(skeleton: Skeleton, pose=(0.0, 0.0, 0.0)) -> dict[str, np.ndarra
     return frames
 
 
+def part_colours(skeleton: Skeleton) -> dict[str, tuple[int, int, int]]:
+    """Every part its own colour: the kind's, a shade darker finger by finger. (Distinct
+    colours also keep the assembly STEP reproducible: OCCT shares a repeated colour between
+    parts in an order that changes from run to run.)"""
+    colours = {skeleton.carpal.name: COLOURS["carpal"]}
+    for i, f in enumerate(skeleton.fingers.values()):
+        for s in SEGMENTS:
+            colours[f.parts[s].name] = tuple(max(0, c - 6 * i) for c in COLOURS[s])
+    assert len(set(colours.values())) == len(colours)
+    return colours
+
+
 def glb_bytes(skeleton: Skeleton, stl_files: dict[str, Path]) -> bytes:
     scene = trimesh.Scene()
     frames = part_frames(skeleton)
-    segments = {skeleton.carpal.name: "carpal"}
-    segments.update({f.parts[s].name: s for f in skeleton.fingers.values() for s in SEGMENTS})
+    colours = part_colours(skeleton)
     for name in frames:
         mesh = load_stl(stl_files[name])
-        mesh.visual.face_colors = (*COLOURS[segments[name]], 255)
+        mesh.visual.face_colors = (*colours[name], 255)
         scale = np.diag([MM_TO_M, MM_TO_M, MM_TO_M, 1.0])
         scene.add_geometry(mesh, node_name=name, geom_name=name, transform=scale @ frames[name])
     return scene.export(file_type="glb")
