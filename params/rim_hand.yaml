@@ -90,6 +90,36 @@ fingers:
     width_mm: {base: 12.0, mcp: 12.5, pip: 11.0, dip: 9.5, tip: 8.5}
     height_mm: {base: 10.0, mcp: 15.0, pip: 10.5, dip: 7.5, tip: 5.5}
 
+thumb:
+  # The paper gives no thumb dimensions (Table 1 lists the four fingers). Design choice: an
+  # adult thumb in proportion to this hand; a per-user hand replaces them with measurements.
+  metacarpal_length_mm: 44.0      # base face to the MCP rolling centre
+  proximal_length_mm: 31.0        # MCP contact to IP contact
+  distal_length_mm: 25.0          # IP contact to the tip
+  joints:
+    # Rolling joints as the fingers' (section 2.1.2); radii a design choice between the
+    # fingers' MCP and PIP ones; ranges a design choice within the human thumb's.
+    mcp: {rolling_radius_mm: 7.0, rom_deg: [0, 60]}
+    ip: {rolling_radius_mm: 5.0, rom_deg: [0, 80]}
+  cmc:
+    # Section 2.1.2, Fig. 2(c): a spherical plain bearing and a linear shaft, 3 DOF.
+    centre_mm: [4.0, 15.0, 35.0]  # design choice: at the radial wrist, merging into the carpal block
+    splay_deg: 30.0               # design choice: the thumb's abduction in the palm plane
+    flexion_deg: 30.0             # design choice: out of the palm plane, toward the palm
+    roll_deg: -40.0               # section 2.1.2: the 1st metacarpal turned about 40° about its own
+                                  #   axis, its palmar face toward the fingers (sign as the index's)
+    rom_deg: 55.0                 # Table 2 / section 3: axial rotation within ±55°
+    bearing_outer_diameter_mm: 12.0  # design choice: a stock GE4E-size bearing, 4 × 12 × 5 mm
+    bearing_width_mm: 5.0
+    bearing_bore_mm: 4.0
+    bearing_tilt_deg: 16.0        # that bearing's tilt limit: the flexion and abduction stop
+    shaft_diameter_mm: 4.0        # design choice: a 4 mm ground shaft through the bore
+    shaft_fit_clearance_mm: 0.05  # design choice: radial, a press fit in the print
+    shaft_engagement_mm: 10.0     # design choice: depth of the shaft in the metacarpal
+    base_gap_mm: 6.5              # design choice: the metacarpal's base clears the seat at full tilt
+  width_mm: {base: 12.0, mcp: 14.0, ip: 12.0, tip: 11.0}
+  height_mm: {base: 11.0, mcp: 13.0, ip: 9.5, tip: 7.0}
+
 palm:
   # Design choice: the carpal block is one seat per ray, merged into one arched part; each seat
   # runs this far behind the ray's DH frame 0 and tapers from the wrist face to the metacarpal

@@ -124,6 +124,14 @@ BAD_INPUTS: list[BadInput] = [
     # Caught only when the skeleton lays out the channels (rimcad.skeleton.walls).
     BadInput("channel-leaves-thin-wall", variant(set_key("tendon.lumbrical_lateral_mm", 6.5)),
              "tendon.lumbrical_lateral_mm", 6.5),
+    # The palm and the thumb.
+    BadInput("cmc-joint-unknown", variant(set_key("fingers.ring.cmc.joint", "hinge")),
+             "fingers.ring.cmc.joint", "hinge"),
+    BadInput("cmc-beyond-table2", variant(set_key("fingers.little.cmc.rom_deg", [0, 60])),
+             "fingers.little.cmc.rom_deg.1", 60.0),
+    BadInput("shaft-wider-than-bearing", variant(set_key("thumb.cmc.shaft_diameter_mm", 5.0)),
+             "thumb.cmc.shaft_diameter_mm", 5.0),
+    BadInput("thumb-ip-too-low", variant(set_key("thumb.height_mm.ip", 6.0)), "thumb.height_mm.ip", 6.0),
     # The file as a whole.
     BadInput("malformed-yaml", raw_file(b"name: [unclosed\n"), None),
     BadInput("empty-file", raw_file(b""), None),

@@ -21,12 +21,12 @@ def _hashes(folder: Path) -> dict[str, str]:
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def test_writes_17_parts_as_step_and_stl_with_a_manifest(built):
+def test_writes_20_parts_as_step_and_stl_with_a_manifest(built):
     m = built.manifest
     parts = [a for a in m["artifacts"] if a["kind"] == "part"]
-    assert len(parts) == 17  # 4 metacarpals, 12 phalanges and the carpal block
+    assert len(parts) == 20  # the carpal block, 4 metacarpals, 12 phalanges, the thumb's 3 parts
     assert sorted({a["segment"] for a in parts}) == ["carpal", "distal", "metacarpal", "middle", "proximal"]
-    assert sum(a["segment"] == "metacarpal" for a in parts) == 4
+    assert sum(a["segment"] == "metacarpal" for a in parts) == 5  # four fingers and the thumb
     for a in parts:
         assert set(a["files"]) == {"step", "stl"}
         for rel in a["files"].values():
@@ -39,7 +39,7 @@ def test_writes_17_parts_as_step_and_stl_with_a_manifest(built):
         assert a["watertight"] is True
     assert m["hand"] == "rim_hand"
     assert m["params_sha256"] == built.spec.sha256()
-    assert m["totals"]["parts"] == 17
+    assert m["totals"]["parts"] == 20
 
 
 def test_resolved_parameters_beside_the_manifest_rebuild_the_same_hand(built):
@@ -56,7 +56,7 @@ def test_no_op_rebuild_reuses_everything_without_the_cad_kernel(build_copy):
             f"r = build({str(DEFAULT_PARAMS)!r}, root={str(root)!r}); "
             "print(len(r.built), len(r.cached), 'cadquery' in sys.modules, 'OCP' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["0", "17", "False", "False"]
+    assert out.stdout.split() == ["0", "20", "False", "False"]
     assert _hashes(build_copy) == before
 
 
@@ -70,7 +70,7 @@ def test_changing_one_finger_rebuilds_that_finger_only(build_copy, tmp_path):
     before = _hashes(build_copy)
     result = build(changed, root=build_copy.parents[1], jobs=1)
     assert sorted(result.built) == ["ring_distal"]  # the tip width shapes the distal phalanx only
-    assert len(result.cached) == 16
+    assert len(result.cached) == 19
     after = _hashes(build_copy)
     changed_files = {k for k in after if after[k] != before.get(k)}
     # The part, and the assembly that holds it; nothing else.
@@ -92,7 +92,7 @@ def test_two_builds_are_byte_identical(built, tmp_path):
                            "--jobs", "2", "--quiet"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert _hashes(tmp_path / "out" / "rim_hand") == _hashes(built.out_dir)
-    assert "17 built" in proc.stdout and "total (17 parts)" in proc.stdout
+    assert "20 built" in proc.stdout and "total (20 parts)" in proc.stdout
 
 
 def test_an_interrupted_build_leaves_the_previous_output_intact(build_copy, tmp_path):

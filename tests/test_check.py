@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -19,6 +20,9 @@ from rimcad.mesh.validity import check_mesh, load_stl, to_manifold
 from rimcad.skeleton.frames import rot_z, translate
 
 
+NEUTRAL_THUMB = ((0.0, 0.0, 0.0), 0.0, 0.0)
+
+
 @pytest.fixture(scope="module")
 def good_report(built):
     return check_build(built.out_dir)
@@ -30,9 +34,11 @@ def test_check_passes_on_the_default_build(good_report):
     # The report is not empty: every family of check ran.
     assert {"watertight", "nitinol_bore", "tendon_channel", "crimp_pocket", "knot_pocket", "groove",
             "no"} <= kinds
-    # Pairs within each ray, across neighbouring rays, and the carpal block with every ray part.
-    assert sum(f.check == "no interpenetration" for f in good_report.findings) == 4 * 6 + 3 * 16 + 16
-    assert sum(f.check == "in rolling contact" for f in good_report.findings) == 4 * 3 + 4
+    # Pairs within each finger, across neighbouring fingers, the carpal block with every finger
+    # part, within the thumb, and the thumb's parts with the block and every finger part.
+    assert sum(f.check == "no interpenetration" for f in good_report.findings) == 4 * 6 + 3 * 16 + 16 + 3 + 3 * 17
+    # Rolling contacts: 3 joints a finger, 2 rolling CMCs and 2 fixed seats, the thumb's MCP and IP.
+    assert sum(f.check == "in rolling contact" for f in good_report.findings) == 4 * 3 + 4 + 2
 
 
 def test_cli_check_exit_codes(built, build_copy, tmp_path):
@@ -104,8 +110,8 @@ def test_interference_check_catches_a_wrong_joint(built, skeleton):
 
     broken_finger = type(finger)(**finger.__dict__)
     object.__setattr__(broken_finger, "part_poses", hinged)
-    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "index": broken_finger}, skeleton.carpal)
-    failed = [f for f in check_interference(broken, meshes, [(math.radians(90), 0.0, 0.0), (0.0, math.radians(90), 0.0)])
+    broken = dataclasses.replace(skeleton, fingers={**skeleton.fingers, "index": broken_finger})
+    failed = [f for f in check_interference(broken, meshes, [((math.radians(90), 0.0, 0.0), NEUTRAL_THUMB), ((0.0, math.radians(90), 0.0), NEUTRAL_THUMB)])
               if not f.ok]
     assert {f.artifact for f in failed} >= {"index_metacarpal / index_proximal", "index_proximal / index_middle"}
 
@@ -134,6 +140,6 @@ def test_contact_check_catches_a_joint_that_comes_apart(built, skeleton):
 
     loose = type(finger)(**finger.__dict__)
     object.__setattr__(loose, "part_poses", apart)
-    broken = type(skeleton)(skeleton.spec, {**skeleton.fingers, "little": loose}, skeleton.carpal)
-    failed = {(f.artifact, f.check) for f in check_interference(broken, meshes, [(0.0, 0.0, 0.0)]) if not f.ok}
+    broken = dataclasses.replace(skeleton, fingers={**skeleton.fingers, "little": loose})
+    failed = {(f.artifact, f.check) for f in check_interference(broken, meshes, [((0.0, 0.0, 0.0), NEUTRAL_THUMB)]) if not f.ok}
     assert failed == {("little_metacarpal / little_proximal", "in rolling contact")}

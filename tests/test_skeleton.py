@@ -9,7 +9,7 @@ import pytest
 
 from rimcad import data
 from rimcad.skeleton import SEGMENTS
-from rimcad.skeleton.frames import apply, craig_chain
+from rimcad.skeleton.frames import apply, craig_chain, rot_x
 from rimcad.skeleton.rolling import contact_point, joint_transform
 
 GRID = [(math.radians(a), math.radians(b)) for a in range(0, 91, 10) for b in range(0, 91, 10)]
@@ -150,7 +150,7 @@ def test_nitinol_wires_fixed_free_along_the_axis(skeleton):
 
 def test_every_part_has_a_deterministic_name_and_both_rolling_ends(skeleton):
     names = [p.name for p in skeleton.parts()]
-    assert len(names) == 17 == len(set(names))  # the carpal block and 4 × 4 ray parts
+    assert len(names) == 20 == len(set(names))  # the carpal block, 4 × 4 finger parts, 3 thumb parts
     for f in skeleton.fingers.values():
         # Table 2: the 2nd and 3rd metacarpals are fixed (a flat base), the 4th and 5th roll.
         assert (f.parts["metacarpal"].proximal_end is None) == (f.name in ("index", "middle"))
@@ -190,7 +190,7 @@ def test_carpal_arch_and_seats(skeleton):
     """One seat per ray, placed by the ray's frame: the arch rolls the 5th ray's palmar face
     10–15° toward the palm (section 2.1.2), and each seat meets its metacarpal's base."""
     carpal = skeleton.carpal
-    assert [finger for finger, _, _ in carpal.seats] == ["index", "middle", "ring", "little"]
+    assert [finger for finger, _, _ in carpal.seats] == ["index", "middle", "ring", "little", "thumb"]
     little = skeleton.fingers["little"]
     palmar = little.base[:3, 1]
     tilt = math.degrees(math.atan2(palmar[2], palmar[1]))
@@ -202,3 +202,47 @@ def test_carpal_arch_and_seats(skeleton):
         else:  # the seat's rolling centre is 2r behind the metacarpal's
             meta_centre = apply(f.base, f.part_poses()["metacarpal"][:3, 3])
             assert np.linalg.norm(meta_centre - seat_end) == pytest.approx(2 * f.cmc_radius_mm)
+
+
+def test_thumb_chain_lengths_and_rolling_joints(skeleton, default_spec):
+    """The thumb's segments contact to contact are its parameters; MCP and IP roll (eq. 2)."""
+    t = skeleton.thumb
+    spec = default_spec.thumb
+    r = t.radii_mm
+    poses = t.part_poses()
+    mcp_contact = apply(poses["proximal"], [-r["mcp"], 0, 0])
+    ip_contact = apply(poses["distal"], [-r["ip"], 0, 0])
+    assert np.linalg.norm(ip_contact - mcp_contact) == pytest.approx(spec.proximal_length_mm)
+    assert np.linalg.norm(t.tip() - ip_contact) == pytest.approx(spec.distal_length_mm)
+    flexed = t.part_poses((0, 0, 0), math.radians(60), 0.0)
+    centres = np.linalg.norm(flexed["proximal"][:3, 3] - apply(flexed["metacarpal"], [t.parts["metacarpal"].length_mm, 0, 0]))
+    assert centres == pytest.approx(2 * r["mcp"])
+
+
+def test_thumb_ball_joint_turns_about_the_bearing_centre(skeleton, default_spec):
+    """3 DOF about one point (section 2.1.2): the metacarpal's base stays base_gap from the
+    bearing's centre at every orientation, and axial rotation leaves its axis where it was."""
+    t = skeleton.thumb
+    gap = default_spec.thumb.cmc.base_gap_mm
+    lim = {k: math.radians(v) for k, v in t.cmc_limits_deg.items()}
+    assert math.degrees(lim["rotation"]) == 55.0  # Table 2: RO 55°
+    for cmc in [(lim["flexion"], 0, 0), (0, -lim["abduction"], 0), (0.1, 0.2, lim["rotation"])]:
+        meta = t.part_poses(cmc)["metacarpal"]
+        assert np.linalg.norm(meta[:3, 3]) == pytest.approx(gap)
+    axis0 = t.part_poses()["metacarpal"][:3, 0]
+    axis1 = t.part_poses((0, 0, lim["rotation"]))["metacarpal"][:3, 0]
+    assert np.allclose(axis0, axis1)
+
+
+def test_thumb_roll_and_seat(skeleton, default_spec):
+    """Section 2.1.2: the 1st metacarpal turned about 40° about its own axis; its bearing seat
+    in the carpal block is centred on the ball joint."""
+    t = skeleton.thumb
+    c = default_spec.thumb.cmc
+    unrolled = skeleton.thumb.base @ np.linalg.inv(rot_x(math.radians(c.roll_deg)))
+    y0, y1 = unrolled[:3, 1], t.base[:3, 1]
+    assert math.degrees(math.acos(np.clip(y0 @ y1, -1, 1))) == pytest.approx(40.0)
+    pocket = t.seat.feature("bearing_pocket").array()
+    centre = apply(t.seat_frame, pocket.mean(axis=0))
+    assert np.allclose(centre, c.centre_mm)
+    assert ("thumb", t.seat) in [(f, s) for f, _, s in skeleton.carpal.seats]

@@ -9,7 +9,7 @@ import numpy as np
 import trimesh
 
 from rimcad.mesh.validity import load_stl
-from rimcad.skeleton import SEGMENTS, Skeleton
+from rimcad.skeleton import Skeleton
 
 # Design choice: one colour per kind of part, so a viewer tells them apart at a glance.
 COLOURS = {"carpal": (196, 170, 120), "metacarpal": (214, 196, 160), "proximal": (230, 214, 180),
@@ -17,14 +17,9 @@ COLOURS = {"carpal": (196, 170, 120), "metacarpal": (214, 196, 160), "proximal":
 MM_TO_M = 0.001
 
 
-def part_frames(skeleton: Skeleton, pose=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
-    """Each part's frame in the hand frame (mm) at one pose (MCP, PIP, CMC in radians)."""
-    mcp, pip, cmc = pose
-    frames = {skeleton.carpal.name: np.eye(4)}
-    for finger in skeleton.fingers.values():
-        for seg, t in finger.part_poses(mcp, pip, cmc).items():
-            frames[finger.parts[seg].name] = finger.base @ t
-    return frames
+def part_frames(skeleton: Skeleton) -> dict[str, np.ndarray]:
+    """Each part's frame in the hand frame (mm) in the neutral pose."""
+    return skeleton.frames()
 
 
 def part_colours(skeleton: Skeleton) -> dict[str, tuple[int, int, int]]:
@@ -32,9 +27,9 @@ def part_colours(skeleton: Skeleton) -> dict[str, tuple[int, int, int]]:
     colours also keep the assembly STEP reproducible: OCCT shares a repeated colour between
     parts in an order that changes from run to run.)"""
     colours = {skeleton.carpal.name: COLOURS["carpal"]}
-    for i, f in enumerate(skeleton.fingers.values()):
-        for s in SEGMENTS:
-            colours[f.parts[s].name] = tuple(max(0, c - 6 * i) for c in COLOURS[s])
+    for i, f in enumerate((*skeleton.fingers.values(), skeleton.thumb)):
+        for s, part in f.parts.items():
+            colours[part.name] = tuple(max(0, c - 6 * i) for c in COLOURS[s])
     assert len(set(colours.values())) == len(colours)
     return colours
 

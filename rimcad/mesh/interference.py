@@ -23,34 +23,34 @@ OVERLAP_MM3 = 0.01
 POSE_STEPS = 7  # samples per joint across its range, ends included: every 15° for 0–90°
 
 
-def pose_grid(skeleton: Skeleton, steps: int = POSE_STEPS) -> list[tuple[float, float, float]]:
-    """(theta_MCP, theta_PIP, CMC fraction) over the ranges; DIP follows PIP, and a rolling CMC
-    (Table 2: 4th, 5th) turns by the fraction of its own range."""
+def pose_grid(skeleton: Skeleton, steps: int = POSE_STEPS) -> list[tuple]:
+    """Hand poses (finger pose, thumb pose) over the ranges, as Skeleton.frames takes them.
+
+    The fingers' MCP and PIP on a steps × steps grid (DIP follows PIP) with the CMCs neutral,
+    then the corners with the rolling CMCs at half and full range; the thumb's ball joint at
+    every combination of its limits (flexion and abduction at the bearing's tilt, rotation at
+    ±55°) with its MCP and IP straight and fully flexed.
+    """
     j = skeleton.spec.joints
     mcp = np.linspace(*np.radians(j["mcp"].rom_deg), steps)
     pip = np.linspace(*np.radians(j["pip"].rom_deg), steps)
-    grid = [(float(a), float(b), 0.0) for a in mcp for b in pip]
+    neutral_thumb = ((0.0, 0.0, 0.0), 0.0, 0.0)
+    poses = [((float(a), float(b), 0.0), neutral_thumb) for a in mcp for b in pip]
     corners = [(float(a), float(b)) for a in mcp[::steps // 2] for b in pip[::steps // 2]]
-    return grid + [(a, b, s) for s in (0.5, 1.0) for a, b in corners]
-
-
-def _cmc(finger, fraction: float) -> float:
-    if finger.cmc_rom_deg is None:
-        return 0.0
-    lo, hi = np.radians(finger.cmc_rom_deg)
-    return float(lo + fraction * (hi - lo))
+    poses += [((a, b, s), neutral_thumb) for s in (0.5, 1.0) for a, b in corners]
+    t = skeleton.thumb
+    lim = {k: math.radians(v) for k, v in t.cmc_limits_deg.items()}
+    tj = {k: np.radians(v) for k, v in t.rom_deg.items()}
+    for fl in (-lim["flexion"], 0.0, lim["flexion"]):
+        for ab in (-lim["abduction"], 0.0, lim["abduction"]):
+            for ro in (-lim["rotation"], 0.0, lim["rotation"]):
+                for bent in (0, 1):
+                    poses.append(((0.0, 0.0, 0.0), ((fl, ab, ro), float(tj["mcp"][bent]), float(tj["ip"][bent]))))
+    return poses
 
 
 def _placed(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold], pose) -> dict[str, manifold3d.Manifold]:
-    mcp, pip, cmc = pose
-    out = {skeleton.carpal.name: meshes[skeleton.carpal.name]}  # the carpal block is in the hand frame
-    for finger in skeleton.fingers.values():
-        poses = finger.part_poses(mcp, pip, _cmc(finger, cmc))
-        for seg in SEGMENTS:
-            name = finger.parts[seg].name
-            t = finger.base @ poses[seg]
-            out[name] = meshes[name].transform(t[:3, :])
-    return out
+    return {name: meshes[name].transform(t[:3, :]) for name, t in skeleton.frames(*pose).items()}
 
 
 def _boxes_touch(a: manifold3d.Manifold, b: manifold3d.Manifold) -> bool:
@@ -63,9 +63,11 @@ def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
     poses = poses if poses is not None else pose_grid(skeleton)
     contact_limit = 2 * skeleton.spec.mesh.tolerance_mm + 0.01
     carpal = skeleton.carpal.name
+    thumb = [p.name for p in skeleton.thumb_parts()]
     adjacent = [(f.parts[a].name, f.parts[b].name) for f in skeleton.fingers.values()
                 for a, b in zip(SEGMENTS[:-1], SEGMENTS[1:])]
     adjacent += [(carpal, f.parts["metacarpal"].name) for f in skeleton.fingers.values()]
+    adjacent += list(zip(thumb[:-1], thumb[1:]))  # the ball joint leaves a gap by design
     widest = {p: (0.0, None) for p in adjacent}
     names = list(skeleton.fingers)
     pairs = []
@@ -75,6 +77,8 @@ def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
         pairs += [(skeleton.fingers[fa].parts[a].name, skeleton.fingers[fb].parts[b].name)
                   for a in SEGMENTS for b in SEGMENTS]
     pairs += [(carpal, p.name) for p in skeleton.finger_parts()]
+    pairs += list(itertools.combinations(thumb, 2))
+    pairs += [(t, p) for t in thumb for p in [carpal, *(p.name for p in skeleton.finger_parts())]]
     worst = {p: (0.0, None) for p in pairs}
     for pose in poses:
         placed = _placed(skeleton, meshes, pose)
@@ -101,4 +105,7 @@ def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
 def _where(pose) -> str:
     if not pose:
         return ""
-    return f" at MCP {math.degrees(pose[0]):.0f}°, PIP {math.degrees(pose[1]):.0f}°, CMC {pose[2]:.0%} of range"
+    (mcp, pip, cmc), ((fl, ab, ro), tmcp, tip) = pose
+    d = math.degrees
+    return (f" at fingers MCP {d(mcp):.0f}°, PIP {d(pip):.0f}°, CMC {cmc:.0%} of range; thumb CMC "
+            f"{d(fl):.0f}°/{d(ab):.0f}°/{d(ro):.0f}°, MCP {d(tmcp):.0f}°, IP {d(tip):.0f}°")

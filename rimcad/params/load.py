@@ -13,9 +13,9 @@ import yaml
 
 from rimcad.errors import InputError
 from rimcad.params import rules
-from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, ActuatorSpec, AlignmentSpec, CmcSpec,
-                                  FingerSpec, HandSpec, JointSpec, MaterialSpec, MeshSpec,
-                                  NitinolSpec, PalmSpec, TendonSpec)
+from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, THUMB_JOINTS, THUMB_STATIONS,
+                                  ActuatorSpec, AlignmentSpec, BallJointSpec, CmcSpec, FingerSpec, HandSpec,
+                                  JointSpec, MaterialSpec, MeshSpec, NitinolSpec, PalmSpec, TendonSpec, ThumbSpec)
 
 
 class _Reader:
@@ -82,7 +82,7 @@ def _bounds(lo, hi, lo_open, unit) -> str:
     return ""
 
 
-TOP_KEYS = ("name", "side", "joints", "fingers", "palm", "nitinol", "tendon", "actuator", "alignment", "print",
+TOP_KEYS = ("name", "side", "joints", "fingers", "thumb", "palm", "nitinol", "tendon", "actuator", "alignment", "print",
             "skin", "mesh")
 CMC_JOINTS = ("fixed", "rolling")
 
@@ -141,6 +141,7 @@ def parse_hand(tree: object, file: str = "<parameters>") -> HandSpec:
 
     fnode = r.mapping(top["fingers"], "fingers", FINGERS)
     fingers = {f: _finger(r, fnode[f], f) for f in FINGERS}
+    thumb = _thumb(r, top["thumb"])
 
     path = "nitinol"
     n = r.mapping(top[path], path, ("diameter_mm", "bore_clearance_mm", "youngs_modulus_gpa",
@@ -205,7 +206,7 @@ def parse_hand(tree: object, file: str = "<parameters>") -> HandSpec:
     mesh = MeshSpec(r.number(m, "tolerance_mm", "mesh", lo=0.005, hi=1.0, unit="mm"),
                     r.number(m, "angular_tolerance_rad", "mesh", lo=0.01, hi=1.0, unit="rad"))
 
-    spec = HandSpec(name=name, side=side, joints=joints, fingers=fingers, nitinol=nitinol,
+    spec = HandSpec(name=name, side=side, joints=joints, fingers=fingers, thumb=thumb, nitinol=nitinol,
                     tendon=tendon, actuator=actuator, palm=palm, alignment=alignment, print_material=print_material,
                     min_wall_mm=min_wall, skin_material=skin, mesh=mesh, source=file)
     rules.check_hand(spec)
@@ -235,6 +236,52 @@ def _finger(r: _Reader, node: object, finger: str) -> FingerSpec:
         width_mm=sections["width_mm"],
         height_mm=sections["height_mm"],
     )
+
+
+def _rolling_joint(r: _Reader, node: object, path: str, name: str, human_max: float) -> JointSpec:
+    node = r.mapping(node, path, ("rolling_radius_mm", "rom_deg"))
+    lo, hi = r.numbers(node, "rom_deg", path, 2)
+    for value, label in ((lo, "0"), (hi, "1")):
+        if not 0.0 <= value <= human_max:
+            r.fail(f"{path}.rom_deg.{label}", "range of motion outside the human range", value, f"0 to {human_max:g} deg")
+    if hi <= lo:
+        r.fail(f"{path}.rom_deg", "the range must increase", [lo, hi], "[min, max] with min < max")
+    return JointSpec(name, r.length(node, "rolling_radius_mm", path, hi=30.0), (lo, hi), None)
+
+
+# Human thumb flexion ranges, bounds for the thumb's MCP and IP (design choice: generous
+# bounds, the paper's Table 6 covers the fingers only).
+THUMB_HUMAN_MAX_DEG = {"mcp": 90.0, "ip": 90.0}
+
+
+def _thumb(r: _Reader, node: object) -> ThumbSpec:
+    path = "thumb"
+    t = r.mapping(node, path, ("metacarpal_length_mm", "proximal_length_mm", "distal_length_mm", "joints", "cmc",
+                               "width_mm", "height_mm"))
+    jn = r.mapping(t["joints"], f"{path}.joints", THUMB_JOINTS)
+    joints = {j: _rolling_joint(r, jn[j], f"{path}.joints.{j}", j, THUMB_HUMAN_MAX_DEG[j]) for j in THUMB_JOINTS}
+    cpath = f"{path}.cmc"
+    c = r.mapping(t["cmc"], cpath, tuple(BallJointSpec.__dataclass_fields__))
+    angles = {k: r.number(c, k, cpath, lo=-90.0, hi=90.0, unit="deg") for k in ("splay_deg", "roll_deg", "flexion_deg")}
+    cmc = BallJointSpec(
+        centre_mm=r.numbers(c, "centre_mm", cpath, 3), **angles,
+        rom_deg=r.number(c, "rom_deg", cpath, lo=0.0, lo_open=True, hi=90.0, unit="deg"),
+        **{k: r.length(c, k, cpath, hi=60.0) for k in ("bearing_outer_diameter_mm", "bearing_width_mm",
+                                                       "bearing_bore_mm", "shaft_diameter_mm",
+                                                       "shaft_fit_clearance_mm", "shaft_engagement_mm",
+                                                       "base_gap_mm")},
+        bearing_tilt_deg=r.number(c, "bearing_tilt_deg", cpath, lo=0.0, lo_open=True, hi=45.0, unit="deg"))
+    if cmc.shaft_diameter_mm > cmc.bearing_bore_mm:
+        r.fail(f"{cpath}.shaft_diameter_mm", "the shaft must pass through the bearing's bore", cmc.shaft_diameter_mm,
+               f"≤ {cmc.bearing_bore_mm:g} mm")
+    sections = {}
+    for key in ("width_mm", "height_mm"):
+        s = r.mapping(t[key], f"{path}.{key}", THUMB_STATIONS)
+        sections[key] = {st: r.length(s, st, f"{path}.{key}", hi=60.0) for st in THUMB_STATIONS}
+    return ThumbSpec(name="thumb", metacarpal_length_mm=r.length(t, "metacarpal_length_mm", path, hi=150.0),
+                     proximal_length_mm=r.length(t, "proximal_length_mm", path, hi=150.0),
+                     distal_length_mm=r.length(t, "distal_length_mm", path, hi=150.0),
+                     joints=joints, cmc=cmc, width_mm=sections["width_mm"], height_mm=sections["height_mm"])
 
 
 def _cmc(r: _Reader, node: object, path: str) -> CmcSpec:
@@ -277,9 +324,17 @@ def dump_hand(spec: HandSpec) -> dict:
         joints[name] = {"rolling_radius_mm": j.rolling_radius_mm, "rom_deg": list(j.rom_deg)}
         if j.coupling_radius_mm is not None:
             joints[name]["coupling_radius_mm"] = j.coupling_radius_mm
+    th = spec.thumb
+    cmc1 = {k: getattr(th.cmc, k) for k in BallJointSpec.__dataclass_fields__}
+    cmc1["centre_mm"] = list(th.cmc.centre_mm)
+    thumb = {"metacarpal_length_mm": th.metacarpal_length_mm, "proximal_length_mm": th.proximal_length_mm,
+             "distal_length_mm": th.distal_length_mm,
+             "joints": {k: {"rolling_radius_mm": j.rolling_radius_mm, "rom_deg": list(j.rom_deg)}
+                        for k, j in th.joints.items()},
+             "cmc": cmc1, "width_mm": dict(th.width_mm), "height_mm": dict(th.height_mm)}
     return {
         "name": spec.name, "side": spec.side, "joints": joints,
-        "fingers": {name: finger(f) for name, f in spec.fingers.items()},
+        "fingers": {name: finger(f) for name, f in spec.fingers.items()}, "thumb": thumb,
         "nitinol": {k: getattr(spec.nitinol, k) for k in NitinolSpec.__dataclass_fields__},
         "tendon": {k: getattr(spec.tendon, k) for k in TendonSpec.__dataclass_fields__},
         "actuator": {k: getattr(spec.actuator, k) for k in ActuatorSpec.__dataclass_fields__},

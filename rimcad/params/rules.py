@@ -107,6 +107,19 @@ def check_hand(spec) -> None:
             if f.width_mm[station] < 4 * spec.min_wall_mm:
                 _fail(spec, f"{path}.width_mm.{station}", "the joint is too narrow", f.width_mm[station],
                       f"≥ {4 * spec.min_wall_mm:g} mm (four minimum walls)")
+    th = spec.thumb
+    for joint, station in (("mcp", "mcp"), ("ip", "ip")):
+        js = th.joints[joint]
+        h, r = th.height_mm[station], js.rolling_radius_mm
+        need = 2 * (r * math.sin(math.radians(js.rom_deg[1] / 2)) + CONTACT_EDGE_MARGIN_MM)
+        if not need <= h <= 2 * r:
+            _fail(spec, f"thumb.height_mm.{station}", f"the thumb {joint.upper()} section height must hold the "
+                  "rolling arc over the whole range and not exceed the rolling circle", h, f"{need:.2f} to {2 * r:g} mm")
+    for part, length, radii in (("proximal", th.proximal_length_mm, ("mcp", "ip")), ("distal", th.distal_length_mm, ("ip",))):
+        body = length - sum(th.joints[j].rolling_radius_mm for j in radii)
+        if body < MIN_BODY_MM:
+            _fail(spec, f"thumb.{part}_length_mm", f"the thumb's {part} phalanx is too short for its rolling radii",
+                  length, f"at least the rolling radii plus {MIN_BODY_MM:g} mm")
     pip, dip = spec.joints["pip"], spec.joints["dip"]
     for js in (pip, dip):
         limit = js.rolling_radius_mm - spec.tendon.diameter_mm / 2 - spec.alignment.tongue_height_mm

@@ -15,6 +15,8 @@ FINGER_JOINTS = ("mcp", "pip", "dip")
 # Stations along a ray where a section (width, height) is given: the metacarpal base, the three
 # joints (both parts meeting there share the section, so their rolling surfaces match) and the tip.
 STATIONS = ("base", "mcp", "pip", "dip", "tip")
+THUMB_JOINTS = ("mcp", "ip")
+THUMB_STATIONS = ("base", "mcp", "ip", "tip")
 SIDES = ("right",)
 
 
@@ -48,6 +50,38 @@ class FingerSpec:
     roll_deg: float  # carpal arch: turn of the ray about its own axis, palmar face toward +z positive
     cmc: CmcSpec
     width_mm: dict[str, float]
+    height_mm: dict[str, float]
+
+
+@dataclass(frozen=True)
+class BallJointSpec:
+    """The 1st CMC (section 2.1.2, Fig. 2(c)): a spherical plain bearing in the carpal block and
+    a linear shaft from its inner ring into the thumb metacarpal; 3 DOF."""
+
+    centre_mm: tuple[float, float, float]  # the bearing's centre in the hand frame
+    splay_deg: float  # neutral orientation of the thumb: turn in the palm plane (about y)
+    roll_deg: float  # ... then about its own axis (section 2.1.2: the 1st metacarpal about 40°)
+    flexion_deg: float  # ... toward the palm, out of the palm plane (about z), before the roll
+    rom_deg: float  # each of the three rotations within ± this (section 3: ±55°)
+    bearing_outer_diameter_mm: float
+    bearing_width_mm: float
+    bearing_bore_mm: float
+    bearing_tilt_deg: float  # the bearing's own tilt limit: the geometry's flexion/abduction stop
+    shaft_diameter_mm: float
+    shaft_fit_clearance_mm: float  # radial, in the metacarpal's bore
+    shaft_engagement_mm: float  # depth of the shaft in the metacarpal
+    base_gap_mm: float  # bearing centre to the metacarpal's base face
+
+
+@dataclass(frozen=True)
+class ThumbSpec:
+    name: str
+    metacarpal_length_mm: float  # base face to the MCP rolling centre
+    proximal_length_mm: float  # MCP contact to IP contact
+    distal_length_mm: float  # IP contact to tip
+    joints: dict[str, JointSpec]  # mcp, ip
+    cmc: BallJointSpec
+    width_mm: dict[str, float]  # stations base, mcp, ip, tip
     height_mm: dict[str, float]
 
 
@@ -131,6 +165,7 @@ class HandSpec:
     side: str
     joints: dict[str, JointSpec]
     fingers: dict[str, FingerSpec]
+    thumb: ThumbSpec
     nitinol: NitinolSpec
     tendon: TendonSpec
     actuator: ActuatorSpec

@@ -225,14 +225,20 @@ class _Layout:
         """Palmar offset of a tendon's straight run inside a part: as palmar as the wall allows."""
         return min(part.height_mm) / 2 - self.wall - self.ch / 2
 
-    def mouth(self, part: PartGeometry, at_distal: bool, z: float) -> tuple[tuple, tuple]:
+    def mouth(self, part: PartGeometry, at_distal: bool, z: float, local: bool = False) -> tuple[tuple, tuple]:
         """A palmar tendon exit set back behind the rolling centre, and the point where its slant
         joins the straight run. Behind the centre, the tendon crosses the joint palmar of the
-        rolling contact at every angle, so its moment arm never changes sign."""
+        rolling contact at every angle, so its moment arm never changes sign.
+
+        A run through the whole part sits at the height its narrowest end allows; with
+        ``local`` (a tendon anchored just past its exit) at the height the part has there.
+        """
         s = self.spec.tendon.exit_setback_mm
         x = part.length_mm - s if at_distal else s
         y = float(part.half_height(x))
         e = self.run_height(part)
+        if local:
+            e = max(e, float(part.half_height(x + 2 * (y - e))) - self.wall - self.ch / 2)
         k = 2 * (y - e)  # slant about 27° to the axis
         inner = x - k if at_distal else x + k
         return (x, y, z), (inner, e, z)

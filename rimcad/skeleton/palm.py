@@ -34,9 +34,10 @@ class CarpalGeometry:
         return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
-def build_carpal(fingers: dict) -> CarpalGeometry:
-    seats = tuple((name, tuple(map(tuple, np.round(f.seat_frame, 12))), f.seat) for name, f in fingers.items())
-    return CarpalGeometry("carpal", seats)
+def build_carpal(seats: list[tuple[str, np.ndarray, PartGeometry]]) -> CarpalGeometry:
+    """One block from every ray's seat: (ray, seat frame in the hand frame, seat)."""
+    return CarpalGeometry("carpal", tuple((name, tuple(map(tuple, np.round(frame, 12))), seat)
+                                          for name, frame, seat in seats))
 
 
 def check_seats_apart(spec, carpal: CarpalGeometry) -> None:
