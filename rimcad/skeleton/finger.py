@@ -351,6 +351,20 @@ class _Layout:
             feats += self.crimp(f"{name}_{key}", x0, z, +1)
         return feats
 
+    def through(self, part: PartGeometry, name: str, z: float, param: str) -> Feature:
+        """A tendon channel from a palmar exit behind the proximal joint to one behind the distal."""
+        m0, i0 = self.mouth(part, False, z)
+        m1, i1 = self.mouth(part, True, z)
+        return Feature(name, "tendon_channel", (m0, i0, i1, m1), self.ch, param, open_start=True, open_end=True)
+
+    def flexion_and_lumbrical_anchor(self, part: PartGeometry) -> list[Feature]:
+        """A proximal phalanx: the flexion tendon passes through, the lumbrical ends here (it
+        flexes the MCP)."""
+        zl = self.spec.tendon.lumbrical_lateral_mm
+        m0, i0 = self.mouth(part, False, zl)
+        return [self.through(part, "flexion", 0.0, "tendon.exit_setback_mm"),
+                *self.anchor(part, "lumbrical_anchor", [m0, i0], None, "+z", "tendon.lumbrical_lateral_mm")]
+
     def seat(self) -> PartGeometry:
         """This ray's seat in the carpal block: from the wrist face to the metacarpal's base,
         a flat face for a fixed CMC, a rolling surface (with the tongue) for a rolling one.
@@ -399,13 +413,7 @@ class _Layout:
         tip = self.end_x(part, True, 0.0)
         feats.append(self.bore("nitinol_free", [(tip, 0.0, 0.0), (tip - n.free_end_length_mm, 0.0, 0.0)],
                                open_start=True))
-        m0, i0 = self.mouth(part, False, 0.0)
-        m1, i1 = self.mouth(part, True, 0.0)
-        feats.append(Feature("flexion", "tendon_channel", (m0, i0, i1, m1), self.ch, "tendon.exit_setback_mm",
-                             open_start=True, open_end=True))
-        zl = t.lumbrical_lateral_mm
-        m0, i0 = self.mouth(part, False, zl)
-        feats += self.anchor(part, "lumbrical_anchor", [m0, i0], None, "+z", "tendon.lumbrical_lateral_mm")
+        feats += self.flexion_and_lumbrical_anchor(part)
         rr = self.rr["pip"]
         for key, z in (("pos", t.coupling_lateral_mm), ("neg", -t.coupling_lateral_mm)):
             # Leaves the PIP circle's dorsal point heading proximally; wraps onto the cap as PIP flexes.

@@ -102,17 +102,14 @@ class _ThumbLayout(_Layout):
                                    open_start=True))
         for name, z in (("flexion", 0.0), ("lumbrical", self.spec.tendon.lumbrical_lateral_mm)):
             # In from the palm through a palmar exit near the base (the base holds the shaft).
-            m0, i0 = self.mouth(part, False, z)
-            m1, i1 = self.mouth(part, True, z)
-            feats.append(Feature(name, "tendon_channel", (m0, i0, i1, m1), self.ch, "thumb.height_mm.base",
-                                 open_start=True, open_end=True))
+            feats.append(self.through(part, name, z, "thumb.height_mm.base"))
         bore = c.shaft_diameter_mm + 2 * c.shaft_fit_clearance_mm
         feats.append(Feature("shaft_bore", "shaft_bore", ((0.0, 0.0, 0.0), (c.shaft_engagement_mm, 0.0, 0.0)),
                              bore, "thumb.cmc.shaft_diameter_mm", open_start=True))
         return feats, []
 
     def features_proximal(self, part):
-        n, t = self.spec.nitinol, self.spec.tendon
+        n = self.spec.nitinol
         feats = self.fixed_pair(part, "nitinol_fixed")
         # The IP wire is crimped here, just short of the IP, and slides in the distal phalanx,
         # which is too slender for a crimp pocket beside the flexion tendon's anchor.
@@ -123,14 +120,7 @@ class _ThumbLayout(_Layout):
                                                     (self.end_x(part, True, 0.0), 0.0, 0.0)],
                                open_end=True, joins=("nitinol_ip_fixed_pocket",)))
         feats += self.crimp("nitinol_ip_fixed", x0, 0.0, -1)
-        m0, i0 = self.mouth(part, False, 0.0)
-        m1, i1 = self.mouth(part, True, 0.0)
-        feats.append(Feature("flexion", "tendon_channel", (m0, i0, i1, m1), self.ch, "tendon.exit_setback_mm",
-                             open_start=True, open_end=True))
-        zl = t.lumbrical_lateral_mm
-        m0, i0 = self.mouth(part, False, zl)
-        feats += self.anchor(part, "lumbrical_anchor", [m0, i0], None, "+z", "tendon.lumbrical_lateral_mm")
-        return feats, []
+        return feats + self.flexion_and_lumbrical_anchor(part), []
 
     def features_distal(self, part):
         n = self.spec.nitinol
