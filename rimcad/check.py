@@ -15,7 +15,8 @@ from rich.table import Table
 from rimcad.build import MANIFEST
 from rimcad.errors import InputError
 from rimcad.mesh.channels import check_features
-from rimcad.mesh.interference import check_interference
+from rimcad.mesh.interference import check_interference, pose_grid
+from rimcad.mesh.tendons import check_tendon_paths
 from rimcad.mesh.validity import Finding, check_mesh, load_stl, to_manifold
 from rimcad.params import load_hand
 from rimcad.skeleton import CarpalGeometry, build_skeleton
@@ -84,6 +85,7 @@ def check_build(folder: Path) -> Report:
         report.findings += _assembly(folder, entry, set(expected))
     if set(meshes) == set(expected):
         report.findings += check_interference(skeleton, meshes)
+        report.findings += check_tendon_paths(skeleton, meshes, pose_grid(skeleton))
     else:
         add(Finding("hand", "interference across the ROM", False, "skipped: some part meshes are missing or invalid"))
     return report

@@ -1,0 +1,110 @@
+"""Is every tendon's path free? Measured on the meshes, at poses across the range.
+
+A tendon runs through channels (checked open part by part) and, between parts, across each
+joint in free space: from one channel's mouth to the next one's. Here each free span is
+probed with a cylinder of the tendon's own diameter, against every part of the hand placed by
+the skeleton; it must meet no material. The mouths are on the palmar faces, where a taut
+tendon lies on the surface: the probe is the tendon lying there, its centre one radius off the
+face, so resting on a face is allowed and being pressed into material is not. The first span starts at the carpal block's wrist face,
+so the path is followed from the actuators' side to the anchor without a gap.
+"""
+
+from __future__ import annotations
+
+import math
+
+import manifold3d
+import numpy as np
+
+from rimcad.mesh.channels import probe
+from rimcad.mesh.validity import Finding
+from rimcad.skeleton import Skeleton
+from rimcad.skeleton.finger import TENDON_ROUTES
+from rimcad.skeleton.frames import apply
+from rimcad.skeleton.thumb import THUMB_TENDON_ROUTES
+
+BLOCKED_MM3 = 1e-3
+# A span's ends sit on the parts' surfaces at the channel mouths; the probe stops this short of
+# them so it measures the span, not the mouth's rim.
+END_TRIM_MM = 0.3
+
+
+def tendon_routes(skeleton: Skeleton) -> dict[str, list[tuple[str, str]]]:
+    """Every tendon as (part name, feature name) from the wrist side to its anchor."""
+    routes = {}
+    for f in skeleton.fingers.values():
+        for tendon, route in TENDON_ROUTES.items():
+            routes[f"{f.name}_{tendon}"] = ([(skeleton.carpal.name, f"{f.name}:{tendon}_exit")]
+                                            + [(f.parts[seg].name, feat) for seg, feat in route])
+    for tendon, route in THUMB_TENDON_ROUTES.items():
+        routes[f"thumb_{tendon}"] = [(skeleton.thumb.parts[seg].name, feat) for seg, feat in route]
+    return routes
+
+
+def _points(skeleton: Skeleton, frames: dict[str, np.ndarray], part: str, feature: str) -> np.ndarray:
+    if part == skeleton.carpal.name:
+        finger, name = feature.split(":")
+        seat_frames = skeleton.carpal.frames()
+        seat = next(s for f, _, s in skeleton.carpal.seats if f == finger)
+        return apply(seat_frames[finger], seat.feature(name).array())
+    geometry = next(p for p in skeleton.parts() if p.name == part)
+    return apply(frames[part], geometry.feature(feature).array())
+
+
+def spans(skeleton: Skeleton, route, pose) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The free spans of one tendon at a pose, in the hand frame: each channel's last point to
+    the next channel's first, with the palmar direction of the part it leaves."""
+    frames = skeleton.frames(*pose)
+    pts = [_points(skeleton, frames, part, feat) for part, feat in route]
+    palmar = [(frames[part] if part in frames else np.eye(4))[:3, 1] for part, _ in route]
+    if route[0][0] == skeleton.carpal.name:  # the seat's own palmar axis, not the block's
+        finger = route[0][1].split(":")[0]
+        palmar[0] = skeleton.carpal.frames()[finger][:3, 1]
+    return [(a[-1], b[0], n) for a, b, n in zip(pts[:-1], pts[1:], palmar[:-1])]
+
+
+def lift_mm(skeleton: Skeleton, route) -> float:
+    """How far the faces lift a taut tendon above the straight line between two mouths: a
+    mouth is set back from the part's end, where a tapering face is lower than at the end, so
+    the face rises by the taper over the setback; plus the tessellation's chordal deviation."""
+    s = skeleton.spec.tendon.exit_setback_mm
+    rise = 0.0
+    for part, _ in route:
+        geometry = next((p for p in skeleton.parts() if p.name == part), None)
+        if geometry is None or not hasattr(geometry, "half_height"):
+            continue
+        L = geometry.length_mm
+        rise = max(rise, float(abs(geometry.half_height(L) - geometry.half_height(L - s))),
+                   float(abs(geometry.half_height(0.0) - geometry.half_height(s))))
+    return rise + skeleton.spec.mesh.tolerance_mm
+
+
+def check_tendon_paths(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold], poses) -> list[Finding]:
+    radius = skeleton.spec.tendon.diameter_mm / 2
+    out = []
+    for tendon, route in tendon_routes(skeleton).items():
+        lift = lift_mm(skeleton, route)
+        worst, where, longest = 0.0, None, 0.0
+        for pose in poses:
+            placed = None
+            for a, b, palmar in spans(skeleton, route, pose):
+                length = float(np.linalg.norm(b - a))
+                longest = max(longest, length)
+                if length <= 2 * END_TRIM_MM:
+                    continue  # the channels meet face to face: nothing free to probe
+                u = (b - a) / length
+                off = palmar - (palmar @ u) * u
+                off = (radius + lift) * off / np.linalg.norm(off)
+                rod = probe(a + u * END_TRIM_MM + off, b - u * END_TRIM_MM + off, radius)
+                if placed is None:
+                    placed = {n: meshes[n].transform(t[:3, :]) for n, t in skeleton.frames(*pose).items()}
+                hit = sum((rod ^ m).volume() for m in placed.values())
+                if hit > worst:
+                    worst, where = hit, pose
+        detail = (f"longest free span {longest:.1f} mm; material on the path {worst:.4f} mm³ over {len(poses)} "
+                  f"poses, lying on the faces (lift {lift:.2f} mm)")
+        if where is not None:
+            (mcp, pip, cmc), (_, tmcp, tip) = where
+            detail += f" (worst at fingers MCP {math.degrees(mcp):.0f}°, PIP {math.degrees(pip):.0f}°)"
+        out.append(Finding(tendon, "tendon path free", worst <= BLOCKED_MM3, detail))
+    return out
