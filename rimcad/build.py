@@ -52,15 +52,20 @@ class BuildResult:
     part_seconds: dict[str, float] = field(default_factory=dict)
 
 
-def cad_code_digest() -> str:
-    """Hash of the CAD package's source: editing how parts are drawn invalidates the cache."""
+def package_digest(*packages: str) -> str:
+    """Hash of packages' source: editing how an artifact is made invalidates its cache."""
     h = hashlib.sha256()
-    pkg = resources.files("rimcad.cad")
-    for entry in sorted(pkg.iterdir(), key=lambda e: e.name):
-        if entry.name.endswith(".py"):
-            h.update(entry.name.encode())
-            h.update(entry.read_bytes())
+    for package in packages:
+        pkg = resources.files(package)
+        for entry in sorted(pkg.iterdir(), key=lambda e: e.name):
+            if entry.name.endswith(".py"):
+                h.update(f"{package}/{entry.name}".encode())
+                h.update(entry.read_bytes())
     return h.hexdigest()
+
+
+def cad_code_digest() -> str:
+    return package_digest("rimcad.cad")
 
 
 def output_dirs(spec: HandSpec, root: str | Path | None) -> tuple[Path, Path]:
@@ -251,6 +256,22 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
                 (out_dir / rel).unlink()
     header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
     write_text(out_dir / RESOLVED, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
+    write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    # The MuJoCo model reads the manifest and the parts it lists, so it comes last; it is
+    # rewritten only when a part, the parameters or the simulation code changed.
+    sim_key = hashlib.sha256(canonical_json({"parts": [k for _, k, _, _ in plan], "params": spec.sha256(),
+                                             "code": package_digest("rimcad.sim", "rimcad.mechanics")})
+                             .encode()).hexdigest()
+    old_sim = previous.get(f"{spec.name}_mjcf") or {}
+    sim_files = old_sim.get("files", {})
+    if not (sim_files and old_sim.get("cache_key") == sim_key
+            and all(_sha256(out_dir / rel) == old_sim["sha256"].get(k) for k, rel in sim_files.items())):
+        from rimcad.sim import write_sim
+
+        written = write_sim(out_dir)
+        sim_files = {k: str(Path(v).relative_to(out_dir)) for k, v in written.items()}
+    artifacts.append({"name": f"{spec.name}_mjcf", "kind": "mjcf", "files": sim_files, "cache_key": sim_key,
+                      "sha256": {k: _sha256(out_dir / rel) for k, rel in sim_files.items()}})
     write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return BuildResult(spec, out_dir, molds_dir, manifest,
                        built=[p.name for p, _, _ in todo], cached=[p.name for p, _, _, r in plan if r],

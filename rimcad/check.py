@@ -127,23 +127,26 @@ def _features(part, solid, tendon_diameter_mm: float) -> list[Finding]:
     return out
 
 
-def print_report(report: Report, file=None) -> None:
+def print_report(report: Report, file=None, detail: bool = False, command: str = "check") -> None:
+    """A table of the failures (with ``detail``, of every check and its measured value), then
+    a count per kind of check."""
     console = Console(file=file or sys.stdout, width=120)
     fails = report.failures
-    shown = fails if fails else []
+    shown = report.findings if detail else fails
     if shown:
-        table = Table(title=f"{len(fails)} failed check(s) in {report.folder}")
-        for col in ("artifact", "check", "detail"):
+        title = f"{len(report.findings)} checks" if detail else f"{len(fails)} failed check(s)"
+        table = Table(title=f"{title} in {report.folder}")
+        for col in ("artifact", "check", "result", "detail"):
             table.add_column(col)
         for f in shown:
-            table.add_row(f.artifact, f.check, f.detail)
+            table.add_row(f.artifact, f.check, "ok" if f.ok else "FAIL", f.detail)
         console.print(table)
     by_check: dict[str, list[Finding]] = {}
     for f in report.findings:
         key = f.check.split(" ")[0] if f.check.split(" ")[0] in {"nitinol_bore", "tendon_channel", "crimp_pocket", "screw_hole",
                                                                   "knot_pocket", "groove"} else f.check
         by_check.setdefault(key, []).append(f)
-    summary = Table(title=f"rimcad check {report.folder}: {'PASS' if report.ok else 'FAIL'}")
+    summary = Table(title=f"rimcad {command} {report.folder}: {'PASS' if report.ok else 'FAIL'}")
     for col in ("check", "passed", "failed"):
         summary.add_column(col, justify="left" if col == "check" else "right")
     for key, items in by_check.items():

@@ -27,6 +27,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--quiet", action="store_true", help="no progress display")
     c = sub.add_parser("check", help="validate a build folder (out/<hand>/); exit 1 on a failure")
     c.add_argument("dir", help="a build folder holding manifest.json")
+    s = sub.add_parser("sim", help="run the simulation checks on a build folder's MuJoCo model; exit 1 on a failure")
+    s.add_argument("dir", help="a build folder holding manifest.json and sim/")
     return p
 
 
@@ -47,6 +49,13 @@ def main(argv: list[str] | None = None) -> int:
 
             report = check_build(Path(args.dir))
             print_report(report)
+            return 0 if report.ok else 1
+        if args.command == "sim":
+            from rimcad.check import Report, print_report
+            from rimcad.sim import run_checks
+
+            report = Report(Path(args.dir), run_checks(Path(args.dir)))
+            print_report(report, detail=True, command="sim")
             return 0 if report.ok else 1
     except RimcadError as exc:
         print(f"rimcad: error: {exc}", file=sys.stderr)

@@ -1,0 +1,88 @@
+"""Simulation benchmark: steps per second and real-time factor, zero and random control.
+
+Measures the generated RIM Hand model (built from params/rim_hand.yaml into a temporary folder,
+or taken from --build DIR) and any other MJCF given on the command line (a Menagerie scene, say),
+each under zero control and under uniform random control inside ctrlrange (a new sample every
+step; an actuator without a ctrlrange gets [-1, 1]). Prints medians over repeated runs: this kind
+of machine is shared and noisy.
+
+    python bench/sim_benchmark.py [--build OUT/rim_hand] [--repeat 5] [--seconds 2] [other.xml ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+PARAMS = ROOT / "params" / "rim_hand.yaml"
+
+
+def controls(model: mujoco.MjModel, steps: int, rng: np.random.Generator) -> np.ndarray:
+    lo = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 0], -1.0)
+    hi = np.where(model.actuator_ctrllimited, model.actuator_ctrlrange[:, 1], 1.0)
+    return rng.uniform(lo, hi, size=(steps, model.nu))
+
+
+def run(model: mujoco.MjModel, seconds: float, ctrl: np.ndarray | None) -> tuple[float, float, int]:
+    """(steps per second, real-time factor, warnings) of one run from the model's initial state."""
+    data = mujoco.MjData(model)
+    steps = round(seconds / model.opt.timestep)
+    t = time.perf_counter()
+    if ctrl is None:
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+    else:
+        for i in range(steps):
+            data.ctrl[:] = ctrl[i]
+            mujoco.mj_step(model, data)
+    wall = time.perf_counter() - t
+    return steps / wall, steps * model.opt.timestep / wall, int(sum(w.number for w in data.warning))
+
+
+def bench(path: Path, repeat: int, seconds: float) -> None:
+    model = mujoco.MjModel.from_xml_path(str(path))
+    rng = np.random.default_rng(0)
+    steps = round(seconds / model.opt.timestep)
+    print(f"{path}: nq {model.nq}, nv {model.nv}, nu {model.nu}, neq {model.neq}, "
+          f"timestep {model.opt.timestep * 1000:g} ms")
+    for label, ctrl in (("zero control", None), ("random control", controls(model, steps, rng))):
+        runs = [run(model, seconds, ctrl) for _ in range(repeat)]
+        sps = statistics.median(r[0] for r in runs)
+        rtf = statistics.median(r[1] for r in runs)
+        warn = max(r[2] for r in runs)
+        print(f"  {label:15s} {sps:10.0f} steps/s   real-time factor {rtf:6.1f}   warnings {warn}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("models", nargs="*", type=Path, help="other MJCF files to measure")
+    ap.add_argument("--build", type=Path, help="a build folder (out/<hand>) whose sim/ to use")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=2.0, help="simulated seconds per run")
+    args = ap.parse_args()
+    print(f"rimcad simulation benchmark: medians of {args.repeat} runs of {args.seconds:g} s simulated, "
+          f"Python loop over mj_step, mujoco {mujoco.__version__}")
+    with tempfile.TemporaryDirectory() as tmp:
+        from rimcad.sim import write_sim
+
+        if args.build is None:
+            from rimcad.build import build
+
+            folder = build(PARAMS, root=tmp, jobs=2).out_dir
+        else:
+            folder = args.build
+        scene = write_sim(folder)["scene"]
+        bench(scene, args.repeat, args.seconds)
+        for path in args.models:
+            bench(path, args.repeat, args.seconds)
+
+
+if __name__ == "__main__":
+    main()

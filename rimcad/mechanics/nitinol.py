@@ -1,0 +1,223 @@
+"""Nitinol wire mechanics of the joint returns (paper section 2.2.2, Tables 3 and 4).
+
+Pure numpy: no CAD, no MuJoCo. Strains are fractions (0.0193 is 1.93 %); every other quantity
+has its unit in its name. Lengths go in as mm, as everywhere in rimcad, and results come out in
+SI (N·m, N·m/rad, MPa) where the simulation needs them.
+
+What the paper gives and what this module does with it:
+
+- **Strain.** Table 4's ε_a2 = d/(2ρ) is the outer-fibre bending strain of a wire bent to radius
+  ρ (ρ taken at the wire's axis). Table 3's ε_a1 = d/(2(d/2 + ρ)) = d/(d + 2ρ) is the
+  rotary-bend strain amplitude of Weaver et al. [40], ρ then being the radius of the surface the
+  wire is bent round (its axis lies at ρ + d/2). The footnote prints a trailing "r" after that
+  fraction; nothing in the paper defines an r it could multiply, and no single factor maps the
+  formula onto the printed column (see ``tests/test_mechanics.py``), so it is read as a typesetting
+  stray, not part of the formula.
+- **What the tables reproduce.** With the tables' d = 0.58 mm, d/(2ρ) gives Table 4's DIP value
+  (1.93 %) to its rounding but not PIP (1.61 against 1.63 %; that needs d ≈ 0.587 mm) nor MCP
+  (1.45 against 1.01 %; that needs d ≈ 0.40 mm or ρ ≈ 28.7 mm). d/(d + 2ρ) gives 1.90, 1.59,
+  1.43 % against Table 3's 0.65, 0.86, 0.81 %. The printed ε_a1 column is therefore kept as data
+  (it is the abscissa of the paper's fatigue lives), not recomputed.
+- **Stress.** :func:`stress_mpa` is linear elastic, E·ε. Superelastic NiTi leaves that line near
+  1 % strain (the stress-induced martensite plateau): at Table 4's strains E·ε with E = 75 GPa is
+  1450, 1220 and 760 MPa where the paper's ANSYS model gives 455, 370 and 355 MPa, i.e. the linear
+  model is 2.1 to 3.3 times too high there (a secant modulus of 23 to 35 GPa would match). The
+  same holds for the return stiffness below: it is the small-angle (austenite) stiffness and
+  overstates the wire's moment at large flexion.
+- **Return stiffness.** A fixed-free wire on the finger's axis bends along an arc of length L_b
+  across the joint. Bent uniformly, its curvature is κ = θ/L_b at joint angle θ, the moment of
+  one wire E·I·κ, and n wires give M = n·E·I·θ/L_b: a linear spring k = n·E·I/L_b in N·m/rad.
+  L_b is chosen so that the bend radius at the joint's *functional* angle equals Table 3's ρ
+  (L_b = ρ·θ_f), because that is how the paper obtained its ρ: "curvature radii of human's
+  average functional angles from [43]" (Hume et al. 1990: MCP 61°, PIP 60°, DIP 39°). The rolling
+  geometry itself is no guide: a wire kinked only between the two bore exits at the contact
+  would be bent to r·tan(θ/4), 2.5 mm at a 90° PIP (12 % strain, far past what NiTi survives),
+  so the real wire must spread its bend over the clearance of its bores, as Table 3's radii say.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rimcad import data
+from rimcad.params.schema import HandSpec
+
+TABLE = "table3_4_nitinol"
+JOINTS = ("dip", "pip", "mcp")
+
+# Section 2.2.2: "all joints of the RIM Hand achieve fatigue lives exceeding 10,000 cycles".
+FATIGUE_LIFE_BAR_CYCLES = 10_000
+
+# Average functional flexion of the finger joints during activities of daily living: Hume,
+# Gellman, McKellop, Brumfield, "Functional range of motion of the joints of the hand",
+# J. Hand Surg. 15(2):240-243, 1990 (reference [43] of the paper, the source of Tables 3-4's ρ).
+FUNCTIONAL_ANGLE_DEG = {"mcp": 61.0, "pip": 60.0, "dip": 39.0}
+
+# Section 2.2.2: two wires at the MCP; one wire runs through both PIP and DIP. That single wire
+# bends at two separate places, one per joint, each carrying its own moment EI·θ_j/L_b,j: one
+# wire *per joint*, not one wire's stiffness shared between the two.
+WIRES_PER_JOINT = {"mcp": 2, "pip": 1, "dip": 1}
+
+_MPA_PER_GPA = 1000.0
+_M_PER_MM = 1e-3
+
+
+# -- strain ----------------------------------------------------------------------------------
+
+def bending_strain(diameter_mm: float, bend_radius_mm: float) -> float:
+    """Outer-fibre strain of a wire whose axis is bent to ``bend_radius_mm``: ε = d/(2ρ).
+
+    Table 4's ε_a2. A fraction (0.0193 is 1.93 %).
+    """
+    _positive(diameter_mm=diameter_mm, bend_radius_mm=bend_radius_mm)
+    return diameter_mm / (2.0 * bend_radius_mm)
+
+
+def rotary_bend_strain(diameter_mm: float, bend_radius_mm: float) -> float:
+    """Table 3's footnote as printed, without its stray "r": ε_a1 = d/(2(d/2 + ρ)) = d/(d + 2ρ).
+
+    The strain amplitude of a wire bent round a surface of radius ρ (its axis at ρ + d/2), the
+    quantity of Weaver et al.'s rotary-bend fatigue data. Always a little below
+    :func:`bending_strain` (by the factor 2ρ/(d + 2ρ)). It does not reproduce Table 3's printed
+    values; see the module docstring.
+    """
+    _positive(diameter_mm=diameter_mm, bend_radius_mm=bend_radius_mm)
+    return diameter_mm / (2.0 * (diameter_mm / 2.0 + bend_radius_mm))
+
+
+def stress_mpa(strain: float, youngs_modulus_gpa: float) -> float:
+    """Linear elastic stress E·ε in MPa.
+
+    Valid only below about 1 % strain for superelastic NiTi; above it the paper's ANSYS stresses
+    (Table 4) are 2.1 to 3.3 times lower than this (see the module docstring).
+    """
+    return youngs_modulus_gpa * _MPA_PER_GPA * strain
+
+
+# -- bending ---------------------------------------------------------------------------------
+
+def second_moment_mm4(diameter_mm: float) -> float:
+    """Second moment of area of a round wire about a diameter, I = π d⁴/64, in mm⁴."""
+    _positive(diameter_mm=diameter_mm)
+    return math.pi * diameter_mm**4 / 64.0
+
+
+def second_moment_m4(diameter_mm: float) -> float:
+    """:func:`second_moment_mm4` in m⁴."""
+    return second_moment_mm4(diameter_mm) * _M_PER_MM**4
+
+
+def flexural_rigidity_nm2(diameter_mm: float, youngs_modulus_gpa: float) -> float:
+    """E·I of one wire in N·m²."""
+    return youngs_modulus_gpa * 1e9 * second_moment_m4(diameter_mm)
+
+
+def bending_moment_nm(diameter_mm: float, youngs_modulus_gpa: float, bend_radius_mm: float) -> float:
+    """Moment of one wire bent to ``bend_radius_mm``: M = E·I/ρ, in N·m (linear elastic)."""
+    _positive(bend_radius_mm=bend_radius_mm)
+    return flexural_rigidity_nm2(diameter_mm, youngs_modulus_gpa) / (bend_radius_mm * _M_PER_MM)
+
+
+def bend_length_mm(bend_radius_mm: float, functional_angle_deg: float) -> float:
+    """Length L_b of the wire's bent arc across a joint, L_b = ρ·θ_f: the arc that has radius ρ
+    when the joint stands at its functional angle θ_f (module docstring: why this choice)."""
+    _positive(bend_radius_mm=bend_radius_mm, functional_angle_deg=functional_angle_deg)
+    return bend_radius_mm * math.radians(functional_angle_deg)
+
+
+def return_stiffness_nm_per_rad(diameter_mm: float, youngs_modulus_gpa: float, wires: int,
+                                bend_length_mm: float) -> float:
+    """Rotational stiffness of a joint carrying ``wires`` wires, each bent along
+    ``bend_length_mm``: k = n·E·I/L_b in N·m/rad (curvature θ/L_b, moment n·E·I·θ/L_b)."""
+    if wires < 1:
+        raise ValueError(f"wires must be at least 1 (got {wires})")
+    _positive(bend_length_mm=bend_length_mm)
+    return wires * flexural_rigidity_nm2(diameter_mm, youngs_modulus_gpa) / (bend_length_mm * _M_PER_MM)
+
+
+def bend_radius_at_mm(bend_length_mm_: float, angle_rad: float) -> float:
+    """Bend radius of the arc of length L_b at joint angle θ: L_b/θ (infinite when straight)."""
+    return math.inf if angle_rad == 0 else bend_length_mm_ / abs(angle_rad)
+
+
+# -- the hand's joints -----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class JointReturn:
+    """The Nitinol return of one joint type of a hand, with everything it was derived from."""
+
+    joint: str
+    wires: int
+    diameter_mm: float
+    youngs_modulus_gpa: float
+    table_bend_radius_mm: float  # Table 3's ρ for this joint
+    functional_angle_deg: float  # Hume et al. [43]
+    bend_length_mm: float  # L_b = ρ·θ_f
+    stiffness_nm_per_rad: float  # n·E·I/L_b
+
+    def strain_at(self, angle_rad: float) -> float:
+        """Outer-fibre strain of the wire at a joint angle (uniform bend along L_b)."""
+        return bending_strain(self.diameter_mm, bend_radius_at_mm(self.bend_length_mm, angle_rad))
+
+
+def joint_return(spec: HandSpec, joint: str) -> JointReturn:
+    """The return spring of one joint type (mcp, pip, dip) of ``spec``: wire diameter and
+    Young's modulus from ``spec.nitinol``, ρ from Table 3, θ_f from Hume et al."""
+    if joint not in WIRES_PER_JOINT:
+        raise KeyError(f"joint {joint!r} invalid, must be one of {sorted(WIRES_PER_JOINT)}")
+    n = spec.nitinol
+    rho = float(data.row(TABLE, "joint", joint)["rho_mm"])
+    length = bend_length_mm(rho, FUNCTIONAL_ANGLE_DEG[joint])
+    wires = WIRES_PER_JOINT[joint]
+    k = return_stiffness_nm_per_rad(n.diameter_mm, n.youngs_modulus_gpa, wires, length)
+    return JointReturn(joint, wires, n.diameter_mm, n.youngs_modulus_gpa, rho, FUNCTIONAL_ANGLE_DEG[joint],
+                       length, k)
+
+
+# -- fatigue ---------------------------------------------------------------------------------
+
+def fatigue_points() -> tuple[np.ndarray, np.ndarray]:
+    """Table 3's (ε_a1 as a fraction, cycles) points, sorted by strain."""
+    rows = sorted(data.table(TABLE), key=lambda r: r["eps_a1_pct"])
+    strain = np.array([r["eps_a1_pct"] / 100.0 for r in rows])
+    cycles = np.array([r["fatigue_life_cycles"] for r in rows])
+    return strain, cycles
+
+
+def fatigue_life_cycles(strain_amplitude: float, extrapolate: bool = False) -> float:
+    """Fatigue life at a strain amplitude, interpolated between the paper's three Table 3 points.
+
+    Between neighbouring points the life follows a power law (straight in log cycles against
+    log strain, the form of a strain-life curve), and passes through each point exactly. This is
+    an interpolation of three printed numbers (0.65 %: 5.3e4, 0.81 %: 1.8e4, 0.86 %: 1.2e4
+    cycles), not a fatigue model: the abscissa is Table 3's printed ε_a1, which the printed
+    formula does not reproduce (module docstring), so feed it strains on that same footing.
+
+    Args:
+        strain_amplitude: ε_a1 as a fraction (0.0081 is 0.81 %).
+        extrapolate: outside 0.65–0.86 % the default raises ``ValueError``; True extends the end
+            segments' power laws instead, which nothing in the paper supports.
+    """
+    strain, cycles = fatigue_points()
+    if not strain_amplitude > 0:
+        raise ValueError(f"strain amplitude must be positive (got {strain_amplitude})")
+    lo, hi = strain[0], strain[-1]
+    x, xs, ys = math.log(strain_amplitude), np.log(strain), np.log(cycles)
+    # The table's points given as percentages must count as inside: allow float rounding.
+    if xs[0] - 1e-12 <= x <= xs[-1] + 1e-12:
+        return float(math.exp(np.interp(x, xs, ys)))
+    if not extrapolate:
+        raise ValueError(f"strain amplitude {strain_amplitude:.4%} is outside Table 3's points "
+                         f"({lo:.2%} to {hi:.2%}); pass extrapolate=True to extend the end segments")
+    i = (0, 1) if strain_amplitude < lo else (-2, -1)
+    slope = (ys[i[1]] - ys[i[0]]) / (xs[i[1]] - xs[i[0]])
+    return float(math.exp(ys[i[0]] + slope * (x - xs[i[0]])))
+
+
+def _positive(**values: float) -> None:
+    for name, v in values.items():
+        if not v > 0:
+            raise ValueError(f"{name} must be positive (got {v})")
