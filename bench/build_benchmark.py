@@ -61,7 +61,8 @@ def main() -> None:
             for name, s in result.part_seconds.items():
                 per_part.setdefault(name, []).append(s)
     med = {k: statistics.median(v) for k, v in runs.items()}
-    print(f"rimcad build benchmark: default hand, 16 parts, medians of {args.repeat} runs, `rimcad build` wall time")
+    print(f"rimcad build benchmark: default hand, {len(per_part)} parts, medians of {args.repeat} runs, "
+          "`rimcad build` wall time")
     print(f"  cold build, --jobs {args.jobs}        {med['cold']:6.2f} s")
     print(f"  cold build, --jobs 1        {med['serial']:6.2f} s   (parallel / serial {med['cold'] / med['serial']:.2f})")
     print(f"  no-op rebuild               {med['noop']:6.2f} s   (/ cold {med['noop'] / med['cold']:.3f})")

@@ -28,7 +28,6 @@ import yaml
 from rimcad import __version__
 from rimcad.atomic import write_bytes, write_text
 from rimcad.errors import InputError
-from rimcad.mesh.assembly import glb_bytes, part_colours, part_frames
 from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.skeleton import Skeleton, build_skeleton
@@ -53,11 +52,15 @@ class BuildResult:
 
 
 def package_digest(*packages: str) -> str:
-    """Hash of packages' source: editing how an artifact is made invalidates its cache."""
+    """Hash of packages' source: editing how an artifact is made invalidates its cache.
+
+    Read as files beside this one, without importing them (importing rimcad.cad would load
+    the CAD kernel, rimcad.sim MuJoCo)."""
     h = hashlib.sha256()
+    root = resources.files("rimcad")
     for package in packages:
-        pkg = resources.files(package)
-        for entry in sorted(pkg.iterdir(), key=lambda e: e.name):
+        folder = root.joinpath(*package.split(".")[1:])
+        for entry in sorted(folder.iterdir(), key=lambda e: e.name):
             if entry.name.endswith(".py"):
                 h.update(f"{package}/{entry.name}".encode())
                 h.update(entry.read_bytes())
@@ -163,7 +166,7 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
     results: dict[str, dict] = {}
     todo = [(p, k, f) for p, k, f, reuse in plan if not reuse]
     # The assembly STEP holds every part: its key is theirs together with where they sit.
-    frames = part_frames(skeleton)
+    frames = skeleton.frames()  # the neutral pose
     assembly_name = f"{spec.name}_assembly"
     assembly_files = {"step": f"assembly/{spec.name}.step", "glb": f"assembly/{spec.name}.glb"}
     assembly_key = hashlib.sha256(canonical_json({
@@ -185,6 +188,8 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             tasks = [(p, spec.mesh, {fmt: staging / rel for fmt, rel in f.items()}) for p, _, f in todo]
             rebuilt = {p.name for p, _, _ in todo}
             steps = {p.name: (staging if p.name in rebuilt else out_dir) / f["step"] for p, _, f, _ in plan}
+            from rimcad.mesh.assembly import part_colours
+
             assembly_task = (spec.name, frames, steps, part_colours(skeleton), staging / assembly_files["step"])
             workers = max(1, min(jobs or os.cpu_count() or 1, len(tasks)))
             with _executor(workers) as pool:
@@ -232,8 +237,11 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             "cache_key": key,
         })
     # The GLB for viewers comes from the part meshes just written (no CAD kernel, cheap).
-    stl = {a["name"]: out_dir / a["files"]["stl"] for a in artifacts}
-    write_bytes(out_dir / assembly_files["glb"], glb_bytes(skeleton, stl))
+    if assembly_todo or _sha256(out_dir / assembly_files["glb"]) != (old_assembly or {}).get("sha256", {}).get("glb"):
+        from rimcad.mesh.assembly import glb_bytes  # trimesh: only when the GLB is made
+
+        stl = {a["name"]: out_dir / a["files"]["stl"] for a in artifacts}
+        write_bytes(out_dir / assembly_files["glb"], glb_bytes(skeleton, stl))
     artifacts.append({"name": assembly_name, "kind": "assembly", "files": assembly_files,
                       "sha256": {fmt: _sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
                       "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key})
@@ -248,12 +256,6 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
                    "volume_mm3": round(sum(a.get("volume_mm3", 0.0) for a in artifacts), 3),
                    "mass_g": round(sum(a.get("mass_g", 0.0) for a in artifacts), 3)},
     }
-    # Files a previous build listed that this one does not are stale: remove them.
-    listed = {rel for a in artifacts for rel in a["files"].values()}
-    for entry in previous.values():
-        for rel in entry.get("files", {}).values():
-            if rel not in listed and (out_dir / rel).is_file():
-                (out_dir / rel).unlink()
     header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
     write_text(out_dir / RESOLVED, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
     write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
@@ -272,6 +274,12 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
         sim_files = {k: str(Path(v).relative_to(out_dir)) for k, v in written.items()}
     artifacts.append({"name": f"{spec.name}_mjcf", "kind": "mjcf", "files": sim_files, "cache_key": sim_key,
                       "sha256": {k: _sha256(out_dir / rel) for k, rel in sim_files.items()}})
+    # Files a previous build listed that this one does not are stale: remove them.
+    listed = {rel for a in artifacts for rel in a["files"].values()}
+    for entry in previous.values():
+        for rel in entry.get("files", {}).values():
+            if rel not in listed and (out_dir / rel).is_file():
+                (out_dir / rel).unlink()
     write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return BuildResult(spec, out_dir, molds_dir, manifest,
                        built=[p.name for p, _, _ in todo], cached=[p.name for p, _, _, r in plan if r],

@@ -54,9 +54,10 @@ def test_no_op_rebuild_reuses_everything_without_the_cad_kernel(build_copy):
     before = _hashes(build_copy)
     code = ("import sys, runpy; from rimcad.build import build; "
             f"r = build({str(DEFAULT_PARAMS)!r}, root={str(root)!r}); "
-            "print(len(r.built), len(r.cached), 'cadquery' in sys.modules, 'OCP' in sys.modules)")
+            "print(len(r.built), len(r.cached), *(m in sys.modules for m in ('cadquery', 'OCP', 'mujoco', 'trimesh')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["0", "20", "False", "False"]
+    # Nothing rebuilt, and none of the heavy libraries even imported: no CAD kernel, no MuJoCo.
+    assert out.stdout.split() == ["0", "20", "False", "False", "False", "False"]
     assert _hashes(build_copy) == before
 
 
