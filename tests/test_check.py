@@ -162,3 +162,19 @@ def test_tendon_paths_are_free_and_a_blocked_one_is_caught(built, skeleton):
     damaged = {**meshes, "index_metacarpal": meshes["index_metacarpal"] + lump}
     failed = {f.artifact for f in check_tendon_paths(skeleton, damaged, poses[:1]) if not f.ok}
     assert failed == {"index_flexion"}
+
+
+@pytest.mark.parametrize("finger", ["ring", "little"])
+def test_rolling_cmc_hard_stop_holds_at_the_table2_limit(built, skeleton, finger):
+    """Table 2's CMC flexion limit is built into the geometry: at the limit the metacarpal
+    only touches its seat's stop, 1° and 3° past it the two would interpenetrate."""
+    carpal = to_manifold(load_stl(built.out_dir / "parts" / "carpal.stl"))
+    meta = to_manifold(load_stl(built.out_dir / "parts" / f"{finger}_metacarpal.stl"))
+    top = skeleton.fingers[finger].cmc_rom_deg[1]
+
+    def overlap(degrees):
+        frame = skeleton.frames((0.0, 0.0, degrees / top))[f"{finger}_metacarpal"]
+        return (carpal ^ meta.transform(frame[:3, :])).volume()
+
+    assert overlap(top) < 1e-3
+    assert 0.5 < overlap(top + 1) < overlap(top + 3)

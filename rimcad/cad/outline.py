@@ -105,4 +105,8 @@ def body(part: PartGeometry) -> cq.Workplane:
         slab = side_profile(part, rp, rd).extrude(z1 - z0).translate((0, 0, z0))
         solid = slab if solid is None else solid.union(slab, clean=True)
     height = max(part.height_mm) + 2 * reach
-    return solid.intersect(plan_solid(part, reach, height), clean=True)
+    solid = solid.intersect(plan_solid(part, reach, height), clean=True)
+    for lug in part.lugs:  # after the plan trim: a stop may reach past the rolling end
+        piece = cq.Workplane("XY").polyline(lug.points).close().extrude(lug.z1_mm - lug.z0_mm)
+        solid = solid.union(piece.translate((0, 0, lug.z0_mm)), clean=True)
+    return solid

@@ -17,7 +17,7 @@ import numpy as np
 from rimcad.params import rules
 from rimcad.params.schema import FingerSpec, HandSpec
 from rimcad.skeleton.frames import apply, craig_chain, rot_x, rot_y, translate
-from rimcad.skeleton.parts import Band, Feature, Groove, PartGeometry, RollingEnd
+from rimcad.skeleton.parts import Band, Feature, Groove, Lug, PartGeometry, RollingEnd
 from rimcad.skeleton.rolling import joint_transform
 
 SEGMENTS = ("metacarpal", "proximal", "middle", "distal")
@@ -393,6 +393,7 @@ class _Layout:
                 pts = ((0.0, meta_e, z), (length, meta_e, z))
             feats.append(Feature(f"{name}_exit", "tendon_channel", tuple(pts), self.ch,
                                  "palm.carpal_height_mm", open_start=True, open_end=True))
+        lugs = (self.cmc_stop(length),) if self.rolling_cmc else ()
         if self.rolling_cmc:
             n = self.spec.nitinol
             for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
@@ -404,7 +405,37 @@ class _Layout:
                 feats.append(Feature(f"mount_screw_{key}", "screw_hole", ((0.0, y, z), (length, y, z)),
                                      pm.mount_screw_diameter_mm, "palm.mount_screw_diameter_mm",
                                      open_start=True, open_end=True))
-        return PartGeometry(**{**shell.__dict__, "features": tuple(feats)})
+        return PartGeometry(**{**shell.__dict__, "features": tuple(feats), "lugs": lugs})
+
+    def cmc_stop(self, centre_x: float) -> Lug:
+        """The rolling CMC's hard stop (Table 2: 10° for the 4th, 44° for the 5th): a shelf on
+        the seat's palmar side whose top is where the metacarpal's palmar face lies at full
+        flexion, so the metacarpal lands on it there and cannot go further. The metacarpal's
+        whole body lies dorsal of its palmar face (its section is no taller than its rolling
+        circle), so nothing touches the shelf before that. It runs in a band on the ulnar side
+        of the flexion tendon, clear of both tendons' paths."""
+        r = self.r["cmc"]
+        top = math.radians(self.f.cmc.rom_deg[1])
+        ha = self.f.height_mm["base"] / 2  # both sides of the joint share the base section
+        c = np.array([centre_x, 0.0])
+        b_centre = c + 2 * r * np.array([math.cos(top / 2), math.sin(top / 2)])
+        turn = np.array([[math.cos(top), -math.sin(top)], [math.sin(top), math.cos(top)]])
+        # The metacarpal's palmar edge at full flexion, in the seat's frame: level over its
+        # rolling end, then rising with its taper; it lands on the shelf over its first 2 mm
+        # (design choice).
+        meta_half = (self.f.height_mm["mcp"] - self.f.height_mm["base"]) / 2 / self.lengths["metacarpal"]
+        q = b_centre + turn @ np.array([0.0, ha])
+        far = b_centre + turn @ np.array([2.0, ha + 2.0 * meta_half])
+        level = turn @ np.array([1.0, 0.0])
+        meet = q + (ha - q[1]) / level[1] * level  # that level edge meets the seat's palmar face
+        thick = 2 * self.wall
+        d = (far - q) / np.linalg.norm(far - q)
+        normal = np.array([-d[1], d[0]])  # palmar, away from the metacarpal
+        back = (centre_x - 3.0, ha)  # 3 mm along the seat's own palmar face (design choice)
+        pts = (back, (float(meet[0]), ha), tuple(map(float, q)), tuple(map(float, far)),
+               tuple(map(float, far + thick * normal)), (float(meet[0]), ha + thick), (back[0], ha + thick))
+        edge = self.f.width_mm["base"] / 2
+        return Lug("cmc_stop", pts, -edge, -(self.ch / 2 + self.wall))
 
     def features_proximal(self, part):
         n, t = self.spec.nitinol, self.spec.tendon

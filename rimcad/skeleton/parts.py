@@ -60,7 +60,7 @@ class Feature:
 class PartGeometry:
     name: str  # deterministic: {finger}_{segment}
     finger: str
-    segment: str  # metacarpal, proximal, middle, distal
+    segment: str  # metacarpal, proximal, middle, distal, or carpal (a seat of the carpal block)
     length_mm: float  # axis length from the origin to the distal centre (or tip)
     proximal_end: RollingEnd | None  # None: a flat base face at x = 0
     distal_end: RollingEnd | None  # None: the fingertip (farthest point at x = length), or flat
@@ -69,6 +69,7 @@ class PartGeometry:
     features: tuple[Feature, ...] = field(default=())
     grooves: tuple["Groove", ...] = field(default=())
     distal_flat: bool = False  # with no distal rolling end: a flat face at x = length, not a tip
+    lugs: tuple["Lug", ...] = field(default=())  # material added to the body (hard stops)
 
     def half_height(self, x) -> np.ndarray:
         return _taper(x, self.length_mm, self.height_mm) / 2
@@ -105,3 +106,13 @@ class Groove:
     angle0_deg: float
     angle1_deg: float
     width_mm: float
+
+
+@dataclass(frozen=True)
+class Lug:
+    """Material added to a part's body: a side-profile polygon (x, y) extruded over z0..z1."""
+
+    name: str
+    points: tuple[tuple[float, float], ...]
+    z0_mm: float
+    z1_mm: float
