@@ -23,8 +23,10 @@ from rimcad.skeleton.rolling import joint_transform
 SEGMENTS = ("metacarpal", "proximal", "middle", "distal")
 # The segment whose distal end carries each joint's proximal rolling surface.
 JOINT_SEGMENTS = {"mcp": ("metacarpal", "proximal"), "pip": ("proximal", "middle"), "dip": ("middle", "distal")}
-# Design choice: a coupling groove reaches this far past the arc the tendon needs at full range.
+# Design choice: a coupling groove reaches this far past the arc the tendon needs at full range,
+# and its cutter this far beyond the rolling radius, so it breaks cleanly through the surface.
 GROOVE_MARGIN_DEG = 10.0
+GROOVE_CUTTER_REACH_MM = 2.0
 
 
 @dataclass(frozen=True)
@@ -296,7 +298,7 @@ class _Layout:
     def coupling_groove(self, joint: str, centre_x: float, z: float, a0: float, a1: float) -> Groove:
         t = self.spec.tendon
         return Groove(name=f"coupling_{joint}_{'pos' if z > 0 else 'neg'}", centre_x_mm=centre_x, z_mm=z,
-                      inner_radius_mm=self.rr[joint] - t.diameter_mm / 2, outer_radius_mm=self.r[joint] + 2.0,
+                      inner_radius_mm=self.rr[joint] - t.diameter_mm / 2, outer_radius_mm=self.r[joint] + GROOVE_CUTTER_REACH_MM,
                       angle0_deg=a0, angle1_deg=a1, width_mm=self.ch)
 
     # ---- per segment

@@ -21,6 +21,13 @@ from rimcad.skeleton.parts import Feature, PartGeometry
 from rimcad.skeleton.rolling import joint_transform
 
 THUMB_SEGMENTS = ("metacarpal", "proximal", "distal")
+# Design choices for the bearing's seat: the outer ring's pocket is this much larger in
+# diameter (a light press fit in a print), the seat's side this much beyond the ring and its
+# walls, and the room behind the bearing for the shaft's end this much wider than the bore, so
+# the shaft clears it at the bearing's full tilt.
+BEARING_POCKET_CLEARANCE_MM = 0.1
+SEAT_MARGIN_MM = 2.0
+SHAFT_END_CLEARANCE_MM = 2.0
 THUMB_TENDON_ROUTES = {
     "flexion": [("metacarpal", "flexion"), ("proximal", "flexion"), ("distal", "flexion_anchor")],
     "lumbrical": [("metacarpal", "lumbrical"), ("proximal", "lumbrical_anchor")],
@@ -136,7 +143,7 @@ class _ThumbLayout(_Layout):
         face, holding the outer ring in a pocket pressed in from the front. The shaft leaves
         through the bearing's bore; the ring's own tilt limit is the flexion/abduction stop."""
         c = self.f.cmc
-        side = c.bearing_outer_diameter_mm + 2 * self.wall + 2.0
+        side = c.bearing_outer_diameter_mm + 2 * self.wall + SEAT_MARGIN_MM
         length = self.seat_depth + c.bearing_width_mm / 2  # its front face is the bearing's front face
         front = length
         shell = PartGeometry(name="carpal_thumb", finger="thumb", segment="carpal", length_mm=length,
@@ -144,12 +151,13 @@ class _ThumbLayout(_Layout):
                              width_mm=(side, side), height_mm=(side, side))
         feats = [Feature("bearing_pocket", "bearing_pocket",
                          ((front - c.bearing_width_mm, 0.0, 0.0), (front, 0.0, 0.0)),
-                         c.bearing_outer_diameter_mm + 0.1, "thumb.cmc.bearing_outer_diameter_mm", open_end=True),
+                         c.bearing_outer_diameter_mm + BEARING_POCKET_CLEARANCE_MM,
+                         "thumb.cmc.bearing_outer_diameter_mm", open_end=True),
                  # Room behind the bearing for the shaft's end as it tilts (blind: the seat's back
                  # merges into the carpal block, whose channels run there).
                  Feature("shaft_clearance", "shaft_bore",
                          ((front - 2 * c.bearing_width_mm, 0.0, 0.0), (front - c.bearing_width_mm, 0.0, 0.0)),
-                         c.bearing_bore_mm + 2.0, "thumb.cmc.bearing_bore_mm", open_end=True,
+                         c.bearing_bore_mm + SHAFT_END_CLEARANCE_MM, "thumb.cmc.bearing_bore_mm", open_end=True,
                          joins=("bearing_pocket",))]
         feats[0] = Feature(**{**feats[0].__dict__, "joins": ("shaft_clearance",)})
         return PartGeometry(**{**shell.__dict__, "features": tuple(feats)})
