@@ -17,11 +17,6 @@ COLOURS = {"carpal": (196, 170, 120), "metacarpal": (214, 196, 160), "proximal":
 MM_TO_M = 0.001
 
 
-def part_frames(skeleton: Skeleton) -> dict[str, np.ndarray]:
-    """Each part's frame in the hand frame (mm) in the neutral pose."""
-    return skeleton.frames()
-
-
 def part_colours(skeleton: Skeleton) -> dict[str, tuple[int, int, int]]:
     """Every part its own colour: the kind's, a shade darker finger by finger. (Distinct
     colours also keep the assembly STEP reproducible: OCCT shares a repeated colour between
@@ -36,7 +31,7 @@ def part_colours(skeleton: Skeleton) -> dict[str, tuple[int, int, int]]:
 
 def glb_bytes(skeleton: Skeleton, stl_files: dict[str, Path]) -> bytes:
     scene = trimesh.Scene()
-    frames = part_frames(skeleton)
+    frames = skeleton.frames()  # the neutral pose, mm
     colours = part_colours(skeleton)
     for name in frames:
         mesh = load_stl(stl_files[name])
