@@ -285,14 +285,19 @@ def check_random_controls(model) -> list[Finding]:
                     f"largest rolling-helper error {math.degrees(worst):.3f}°")]
 
 
+def rom_grid(finger: FingerSkeleton, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """MCP and PIP angles (radians), ``steps`` each, over the finger's ranges."""
+    return (np.radians(np.linspace(*finger.rom_deg["mcp"], steps)),
+            np.radians(np.linspace(*finger.rom_deg["pip"], steps)))
+
+
 def check_fingertips(model, build: BuildFolder) -> list[Finding]:
     mj = _mujoco()
     data = mj.MjData(model)
     side = build.spec.side
     out = []
     for finger in build.skeleton.fingers.values():
-        mcp = np.radians(np.linspace(*finger.rom_deg["mcp"], FK_GRID))
-        pip = np.radians(np.linspace(*finger.rom_deg["pip"], FK_GRID))
+        mcp, pip = rom_grid(finger, FK_GRID)
         site = model.site(f"{scheme.prefix(side)}_{finger.name}_tip").id
         worst = 0.0
         for a in mcp:
@@ -371,8 +376,7 @@ def check_excursions(model, build: BuildFolder) -> list[Finding]:
     side = build.spec.side
     out = []
     for finger in build.skeleton.fingers.values():
-        mcps = np.radians(np.linspace(*finger.rom_deg["mcp"], EXCURSION_GRID))
-        pips = np.radians(np.linspace(*finger.rom_deg["pip"], EXCURSION_GRID))
+        mcps, pips = rom_grid(finger, EXCURSION_GRID)
         for tendon in TENDONS:
             tid = model.tendon(scheme.tendon_name(side, finger.name, tendon)).id
             for joint in ("mcp", "pip"):

@@ -16,7 +16,7 @@ import numpy as np
 from rimcad.errors import InputError
 from rimcad.skeleton.frames import apply
 from rimcad.skeleton.parts import PartGeometry
-from rimcad.skeleton.walls import _samples
+from rimcad.skeleton.walls import samples
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ def check_seats_apart(spec, carpal: CarpalGeometry) -> None:
     placed = []
     for finger, frame, seat in carpal.seats:
         for f in seat.features:
-            pts, _ = _samples(f.array())
+            pts, _ = samples(f.array())
             placed.append((seat.name, f, apply(np.asarray(frame), pts)))
     for i, (na, fa, pa) in enumerate(placed):
         for nb, fb, pb in placed[i + 1:]:

@@ -15,7 +15,7 @@ from rimcad.skeleton.parts import Feature, PartGeometry
 SAMPLE_STEP_MM = 0.25
 
 
-def _samples(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def samples(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Points every SAMPLE_STEP_MM along a polyline, and their arc length from the start."""
     out, s = [points[:1]], [np.zeros(1)]
     total = 0.0
@@ -30,7 +30,7 @@ def _samples(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _cloud(f: Feature, part: PartGeometry) -> np.ndarray:
-    pts, _ = _samples(f.array())
+    pts, _ = samples(f.array())
     if not f.slot_to_dorsal:
         return pts
     # A crimp pocket is open to the dorsal face: sample the slot up to the surface.
@@ -53,7 +53,7 @@ def check_part(spec, part: PartGeometry) -> None:
     for f in part.features:
         if f.kind in ("knot_pocket",) or f.slot_to_dorsal:
             continue
-        pts, _ = _samples(f.array())
+        pts, _ = samples(f.array())
         body = (pts[:, 0] >= 0.0) & (pts[:, 0] <= part.length_mm)
         r = f.diameter_mm / 2
         my = np.where(body, part.half_height(pts[:, 0]) - np.abs(pts[:, 1]) - r, np.inf)
