@@ -136,13 +136,13 @@ class _Pin:
     """The pin's sampled points, placed at many poses at once."""
 
     points: np.ndarray  # in the metacarpal's frame
-    pose: Callable  # (flexion, abduction, rotation) rad → the metacarpal's frame in the base frame
+    pose: Callable  # (n, 3) of (flexion, abduction, rotation) rad → (n, 4, 4): the metacarpal's frames in the base frame
     face_x: float  # the guide's front face, base frame: the slot's ends exist behind it
 
     def polar(self, poses, angles: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
         """x, radius and (with ``angles``) angle of every point at every pose (one row per
         pose), and which of them lie within the slot's reach (behind the guide's face)."""
-        frames = np.stack([self.pose(p) for p in poses])
+        frames = self.pose(np.asarray(poses, dtype=float))
         placed = np.matmul(frames[:, :3, :3], self.points.T) + frames[:, :3, 3:]  # (poses, xyz, points)
         x, y, z = placed[:, 0], placed[:, 1], placed[:, 2]
         phi = np.degrees(np.arctan2(z, y)) % 360 if angles else None
@@ -159,7 +159,7 @@ class _Pin:
 def design_stop(pose: Callable, base_gap_mm: float, face_x_mm: float, half_height_mm: float,
                 pocket_radius_mm: float, wall_mm: float, tilt_deg: float, rom_deg: float,
                 pin_z_mm: float) -> RotationStop:
-    """The pin and its slot for a metacarpal placed by ``pose`` (cmc radians → its frame in the
+    """The pin and its slot for a metacarpal placed by ``pose`` ((n, 3) cmc radians → (n, 4, 4) frames in the
     thumb's base frame, whose origin is the bearing's centre).
 
     The pin lies dorsally (−y of the metacarpal) at ``pin_z_mm`` across; its distance from the

@@ -148,9 +148,20 @@ class ThumbSkeleton:
 
 def metacarpal_pose(cmc_rad, base_gap_mm: float) -> np.ndarray:
     """The thumb metacarpal's frame in the thumb's base frame: ``cmc_rad`` = (flexion about z,
-    abduction about y, axial rotation about x), turned about the bearing's centre."""
-    fl, ab, ro = cmc_rad
-    return rot_z(fl) @ rot_y(ab) @ rot_x(ro) @ translate(base_gap_mm)
+    abduction about y, axial rotation about x), turned about the bearing's centre.
+
+    ``cmc_rad`` may also be an (..., 3) array of poses, giving (..., 4, 4) frames: the
+    rotation stop is designed by placing its pin at thousands of poses at once. The product
+    is rot_z(fl) @ rot_y(ab) @ rot_x(ro) @ translate(base_gap_mm), written out."""
+    q = np.asarray(cmc_rad, dtype=float)
+    (cf, ca, cr), (sf, sa, sr) = np.cos(np.moveaxis(q, -1, 0)), np.sin(np.moveaxis(q, -1, 0))
+    frame = np.zeros(q.shape[:-1] + (4, 4))
+    frame[..., 0, :3] = np.stack([cf * ca, cf * sa * sr - sf * cr, cf * sa * cr + sf * sr], axis=-1)
+    frame[..., 1, :3] = np.stack([sf * ca, sf * sa * sr + cf * cr, sf * sa * cr - cf * sr], axis=-1)
+    frame[..., 2, :3] = np.stack([-sa, ca * sr, ca * cr], axis=-1)
+    frame[..., :3, 3] = frame[..., :3, 0] * base_gap_mm
+    frame[..., 3, 3] = 1.0
+    return frame
 
 
 @dataclass(frozen=True)
