@@ -1,7 +1,11 @@
-"""Shared fixtures: the default hand is built once per test run."""
+"""Shared fixtures: the default hand is built once per test run.
+
+The suite runs on pytest-xdist's workers (pyproject's addopts); they share that one build."""
 
 from __future__ import annotations
 
+import fcntl
+import os
 import shutil
 from pathlib import Path
 
@@ -27,11 +31,18 @@ def skeleton(default_spec):
 
 @pytest.fixture(scope="session")
 def built(tmp_path_factory):
-    """A cold build of the default hand (every part made by worker processes)."""
+    """A cold build of the default hand (every part made by worker processes), read-only to
+    the tests. Under pytest-xdist the first worker to ask makes it in the run's shared temp
+    folder while the others wait on a lock; each of them then gets it through a no-op
+    rebuild, which finds every artifact in place and touches nothing."""
     from rimcad.build import build
 
-    root = tmp_path_factory.mktemp("build")
-    return build(DEFAULT_PARAMS, root=root, jobs=2)
+    shared = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        shared = shared.parent  # the run's folder, above each worker's own
+    with open(shared / "build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        return build(DEFAULT_PARAMS, root=shared / "build", jobs=2)
 
 
 @pytest.fixture

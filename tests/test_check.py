@@ -19,6 +19,9 @@ from rimcad.mesh.interference import check_interference, check_rotation_stop
 from rimcad.mesh.validity import check_mesh, load_stl, to_manifold
 from rimcad.skeleton.frames import rot_z, translate
 
+# Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
+pytestmark = pytest.mark.xdist_group("test_check")
+
 NEUTRAL_THUMB = ((0.0, 0.0, 0.0), 0.0, 0.0)
 
 

@@ -12,6 +12,9 @@ from rimcad.molds.checks import check_set
 from rimcad.molds.layout import sleeves
 from rimcad.molds.pieces import box, rod, sleeve_mold, sleeve_skin
 
+# Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
+pytestmark = pytest.mark.xdist_group("test_molds")
+
 
 @pytest.fixture(scope="module")
 def index_set(skeleton):

@@ -25,6 +25,9 @@ import pytest
 from conftest import DEFAULT_PARAMS
 from test_scale import NARROWEST_MM, SHORTEST
 
+# Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
+pytestmark = pytest.mark.xdist_group("test_scale_sweep")
+
 EXTREMES = {"smallest_left": (SHORTEST, NARROWEST_MM[SHORTEST], "left")}
 
 

@@ -22,6 +22,9 @@ from rimcad.sim import checks as simchecks
 from rimcad.sim import grip, run_checks, scene, scheme, state, write_sim
 from rimcad.sim.mjcf import HAND_FILE, MOUNT, SCENE_FILE, read_build, tendon_points
 
+# Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
+pytestmark = pytest.mark.xdist_group("test_sim")
+
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = ROOT / "params" / "rim_hand.yaml"
 FINGERS = ("index", "middle", "ring", "little")

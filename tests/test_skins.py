@@ -13,6 +13,9 @@ from conftest import DEFAULT_PARAMS
 
 from rimcad.molds.layout import _envelope, outer_polygon, sleeves
 
+# Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
+pytestmark = pytest.mark.xdist_group("test_skins")
+
 RAYS = ["index", "middle", "ring", "little", "thumb"]
 
 
