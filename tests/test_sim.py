@@ -92,8 +92,8 @@ def test_every_check_of_the_list_was_run(findings):
     assert sorted(by["compiles"]) == ["sim/rim_hand.xml", "sim/scene.xml"]
     assert sorted(by["matches the build"]) == ["sim/rim_hand.xml", "sim/scene.xml"]
     for once in ("random controls: no warning, finite state", "part masses match the manifest",
-                 "hand mass = parts + skins", "power grip holds the can, slack tendons lose it",
-                 "soft palm holds more than the rigid palm", "palm compression at 32 N is the paper's 18 mm",
+                 "hand mass = parts + skins", "power grip holds the can palm-up and fingers down, slack tendons lose it",
+                 "power grip holds from 200 mA to the servos' stall", "payload: the soft palm holds more than the can", "palm compression at 32 N is the paper's 18 mm",
                  "keyframes hold their equalities and their meaning"):
         assert len(by[once]) == 1, once
     every_ray = ["fingertip follows the skeleton", "flexion released: back to neutral",
@@ -125,18 +125,22 @@ def test_pull_numbers_are_in_the_findings(findings, hand):
     errors = [float(re.search(r"largest helper error ([\d.]+)°", f.detail).group(1)) for f in coupling]
     assert len(errors) == hand.ntendon >= 2 * len(RAYS)  # one pull per tendon
     assert max(errors) < simchecks.COUPLING_TOLERANCE_DEG
-    (g,) = [f for f in findings if f.check == "power grip holds the can, slack tendons lose it"]
-    moved = float(re.search(r"the can moved ([\d.]+) mm", g.detail).group(1))
-    slack = float(re.search(r"every tendon slack: ([\d.]+) mm", g.detail).group(1))
-    assert moved < grip.MAX_MOVE_MM < slack  # held because of the grip
-    assert re.search(r"palm-up [\d.]+ mm, full 50 N fingers down \d+ mm", g.detail)
-    (pay,) = [f for f in findings if f.check == "soft palm holds more than the rigid palm"]
-    assert re.search(r"soft palm \d+ g, rigid palm .* (\d+ g|under \d+ g)", pay.detail)
+    (g,) = [f for f in findings if f.check == "power grip holds the can palm-up and fingers down, slack tendons lose it"]
+    held = re.search(r"the can moved palm-up ([\d.]+) mm .*; fingers down ([\d.]+) mm", g.detail)
+    slack = re.search(r"every tendon slack: palm-up ([\d.]+) mm, fingers down ([\d.]+) mm", g.detail)
+    assert max(map(float, held.groups())) < grip.MAX_MOVE_MM < min(map(float, slack.groups()))  # held by the grip
+    (r,) = [f for f in findings if f.check == "power grip holds from 200 mA to the servos' stall"]
+    moves = [(float(f), float(u), float(d)) for f, u, d in re.findall(r"([\d.]+) N ([\d.]+) / ([\d.]+) mm", r.detail)]
+    assert [f for f, _, _ in moves][-1] == pytest.approx(50.0) and len(moves) == 1 + len(grip.FORCE_STEPS) + 1
+    assert max(max(u, d) for _, u, d in moves) < grip.MAX_MOVE_MM
+    (pay,) = [f for f in findings if f.check == "payload: the soft palm holds more than the can"]
+    assert re.search(r"soft palm \d+ g .*rigid palm .* (\d+ g|under \d+ g); soft over rigid [\d.]+", pay.detail)
 
 
 # -- the written model against the contracts ----------------------------------------------------
 
-def test_writing_is_deterministic_and_leaves_no_temporary_files(build_dir):
+def test_writing_is_deterministic_and_leaves_no_temporary_files(build_copy):
+    build_dir = build_copy  # rewritten in a copy: the session's build stays untouched
     before = {n: (build_dir / "sim" / n).read_bytes() for n in (HAND_FILE, SCENE_FILE)}
     paths = write_sim(build_dir)
     assert paths == {"hand": build_dir / "sim" / HAND_FILE, "scene": build_dir / "sim" / SCENE_FILE}
@@ -383,11 +387,11 @@ def test_the_build_lists_the_model_and_rewrites_it_identically(build_dir, tmp_pa
 # -- the power grip, the pictures, and tendons still to come ------------------------------------
 
 def test_grip_check_catches_a_grip_that_loses_the_can(model, build, monkeypatch):
-    """Driven at the servos' stall current instead of the paper's 200 mA, the fingers squeeze the
-    can out past the thumb (measured: it falls, fingers down)."""
-    monkeypatch.setattr(grip, "GRIP_CURRENT_A", grip.STALL_CURRENT_A)
-    (found,), g = simchecks.check_grip(model, build)
-    assert g.force_n == build.spec.actuator.max_tendon_force_n
+    """Driven at half the paper's current (3.3 N a tendon), the grip is too weak: fingers down it
+    loses the can (measured: below 5 N it falls), and the check says so."""
+    monkeypatch.setattr(grip, "GRIP_CURRENT_A", grip.GRIP_CURRENT_A / 2)
+    (found, _), g = simchecks.check_grip(model, build)
+    assert g.force_n == pytest.approx(build.spec.actuator.max_tendon_force_n * 0.1 / grip.STALL_CURRENT_A)
     assert not found.ok and g.hold_move_mm > grip.MAX_MOVE_MM
 
 
@@ -401,9 +405,12 @@ def test_grip_force_is_the_papers_200_mA_inside_ctrlrange(model, build):
     assert (model.actuator_ctrlrange[acts, 0] <= force).all() and (force <= model.actuator_ctrlrange[acts, 1]).all()
 
 
-def test_pictures_of_every_keyframe_and_the_grip(build_dir):
+def test_pictures_of_every_keyframe_and_the_grip(build_copy):
+    """Drawn into a copy: the session's build stays as rimcad build left it (the build tests,
+    maybe running beside this on another worker, compare against it)."""
     from rimcad.sim import render
 
+    build_dir = build_copy
     (found,) = render.render(build_dir)
     assert found.ok, found.detail
     names = sorted(p.stem for p in (build_dir / render.RENDER_DIR).glob("*.png"))
@@ -493,11 +500,22 @@ def test_thenar_reach_catches_a_tendon_that_turns_the_wrong_way(build):
     assert not ok and "against its arm: flexion, abduction, rotation" in said
 
 
-def test_payload_check_catches_a_rigid_palm_as_good_as_the_soft(model, build, monkeypatch):
-    """With the 'rigid' palm the very same model, the soft palm does not hold more."""
-    monkeypatch.setattr(grip, "rigid_palm", lambda m, side: m)
+def test_payload_check_catches_a_soft_palm_that_cannot_hold_the_can(model, build, monkeypatch):
+    """At half the paper's current the grip loses the can before any pull: no payload."""
+    monkeypatch.setattr(grip, "GRIP_CURRENT_A", grip.GRIP_CURRENT_A / 2)
     (found,) = simchecks.check_payload(model, build)
-    assert not found.ok
+    assert not found.ok and "soft palm under" in found.detail
+
+
+def test_rigid_palm_keeps_the_pads_shape_and_makes_it_hard(model, build):
+    """The paper's rigid counterpart: the same patches, as stiff as MuJoCo allows, PLA friction."""
+    rigid = grip.rigid_palm(model, build.spec.side)
+    pads = [g for g in range(model.ngeom) if model.geom(g).name.startswith("rh_palm_skin_")]
+    hull = model.geom("rh_palm_carpal_collision").id
+    assert pads and all(rigid.geom_contype[g] == model.geom_contype[g] != 0 for g in pads)
+    assert all(tuple(rigid.geom_solref[g]) == (2 * model.opt.timestep, 1.0) for g in pads)
+    assert all((rigid.geom_solimp[g] == model.geom_solimp[hull]).all() for g in pads)
+    assert {float(rigid.geom_friction[g, 0]) for g in pads} == {grip.PLA_FRICTION}
 
 
 def test_palm_compression_check_catches_a_stiff_little_cmc(build_dir, build, tmp_path):

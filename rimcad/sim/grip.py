@@ -3,18 +3,23 @@
 The scene mounts the hand palm-up and lays the can across the palm (rimcad.sim.scene). From the
 neutral keyframe every grip tendon (:data:`GRIP_TENDONS`: the fingers' flexion and lumbrical,
 the thumb's five, its thenar tendons opposing it) is wound in over :data:`CLOSE_S` to the grip
-force; then gravity is turned to :data:`HOLD_GRAVITY` in the hand's frame, the hand *fingers
-down* (gravity along its distal axis, as if it hung from the wrist), where nothing but the
-closed fingers and thumb keeps the can from falling out past the fingertips; and the can must
-stay within :data:`MAX_MOVE_MM` for :data:`HOLD_S`. The same run with every tendon slack must
-lose it (more than :data:`MAX_MOVE_MM`): that is what proves the grip holds it. Nothing holds
-the can but contact: no weld, no friction beyond the skins' (rimcad.sim.mjcf.HAND_FRICTION).
+force; then gravity is turned to the hold's direction in the hand's frame: :data:`PALM_UP` (the
+issue's bar: the palm is not flat, and the can laid on it without a grip rolls off), or
+:data:`HOLD_GRAVITY`, the hand *fingers down* (gravity along its distal axis, as if it hung from
+the wrist), where nothing but the closed fingers and thumb keeps the can from falling out past
+the fingertips. The can must stay within :data:`MAX_MOVE_MM` for :data:`HOLD_S`. The same run
+with every tendon slack must lose it (more than :data:`MAX_MOVE_MM`): that is what proves the
+grip holds it. Nothing holds the can but contact: no weld, no friction beyond the skins'
+(rimcad.sim.mjcf.HAND_FRICTION); the contact solver's settings that keep static friction from
+creeping are rimcad.sim.mjcf's CONE, IMPRATIO and NOSLIP_ITERATIONS.
 
 The payload (section 4.4.1): the grip closed and turned fingers down, a pull on the can along
 gravity is ramped up until it slips :data:`MAX_MOVE_MM`; the payload is the can plus that pull
-over g. The rigid palm beside it is the same model with the palm skin's contact switched off
-(the bare PLA palm, :data:`PLA_FRICTION`) and the rolling CMC 4 and 5 held straight: the
-paper's "Rigid Palm (no deformation, low friction)"; the finger skins stay.
+over g. The rigid palm beside it is the same model with the palm pad made rigid: the pad's
+shape kept (the paper replaced its soft palm with a "rigid counterpart"), its contact as stiff as
+MuJoCo allows, its friction and the bare palm's and metacarpals' PLA's
+(:data:`PLA_FRICTION`), and the rolling CMC 4 and 5 held straight: the paper's "Rigid Palm (no
+deformation, low friction)"; the finger skins stay.
 """
 
 from __future__ import annotations
@@ -39,9 +44,15 @@ PAYLOAD_RAMP_S = 4.0
 # The rigid palm's surface: PLA on aluminium, design choice 0.3 (plastics on metal are quoted at
 # 0.2 to 0.4 dry); the paper's "low friction".
 PLA_FRICTION = 0.3
+# The rigid pad's contact time constant in steps: two, MuJoCo's safe minimum (as the model's
+# equality constraints, rimcad.sim.mjcf.CONSTRAINT_SOLREF), for a pad that does not give.
+RIGID_TIME_STEPS = 2
 # The bar (issue 5): held for 2 s, moving less than 10 mm.
 HOLD_S = 2.0
 MAX_MOVE_MM = 10.0
+# The grip's force range: the 200 mA force times these, then the servos' stall (the parameters'
+# actuator.max_tendon_force_n), each held both ways. Design choice: doublings, to the stall.
+FORCE_STEPS = (2.0, 4.0)
 # The grip's tendon force. Section 4.4: every grasp and payload test drives each actuator "with a
 # constant current of 200 mA", not at stall. A servo's torque is close to proportional to its
 # current; design choice: a small serial-bus servo of the parameters' stall torque (0.5 N·m)
@@ -147,18 +158,24 @@ def power_grip(model, spec, force_n: float | None = None, close_s: float = CLOSE
 
 
 def rigid_palm(model, side: str):
-    """A copy of the model with the paper's rigid palm: the palm skin's contact off (the bare
-    PLA palm and metacarpals at :data:`PLA_FRICTION`), the rolling CMC 4 and 5 held straight."""
+    """A copy of the model with the paper's rigid palm: the palm pad's patches kept in shape, their
+    contact as stiff as MuJoCo makes one safely (time constant :data:`RIGID_TIME_STEPS` steps,
+    critically damped, the printed hull's impedance) and their friction :data:`PLA_FRICTION`,
+    as the bare palm's and metacarpals' is; the rolling CMC 4 and 5 held straight."""
     import mujoco
 
     rigid = copy.deepcopy(model)
     pre = scheme.prefix(side) + "_"
+    palm = rigid.body(scheme.palm_name(side)).id
+    printed = next(g for g in range(rigid.ngeom)
+                   if rigid.geom_bodyid[g] == palm and rigid.geom_contype[g] and not rigid.geom(g).name.startswith(pre + "palm_skin_"))
     for g in range(rigid.ngeom):
-        name = rigid.geom(g).name
-        if name.startswith(pre + "palm_skin_"):
-            rigid.geom_contype[g] = rigid.geom_conaffinity[g] = 0
         body = rigid.body(rigid.geom_bodyid[g]).name
-        if rigid.geom_contype[g] and (body == scheme.palm_name(side) or body.endswith("_metacarpal")):
+        if rigid.geom(g).name.startswith(pre + "palm_skin_"):
+            rigid.geom_solref[g] = (RIGID_TIME_STEPS * rigid.opt.timestep, 1.0)
+            rigid.geom_solimp[g] = rigid.geom_solimp[printed]
+            rigid.geom_friction[g, 0] = PLA_FRICTION
+        elif rigid.geom_contype[g] and (body == scheme.palm_name(side) or body.endswith("_metacarpal")):
             rigid.geom_friction[g, 0] = PLA_FRICTION
     for j in range(rigid.njnt):
         name = rigid.joint(j).name

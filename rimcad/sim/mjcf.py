@@ -69,7 +69,7 @@ HAND_FILE = "rim_hand.xml"
 CARPAL = "carpal"  # the segment name of a tendon point in the carpal block (on the palm)
 PALM_SKIN_MASS = "palm_skin_mass"
 PALM_SKIN_CLASS = "palm_skin"
-PAD_CONTACT_BIT = 2  # the palm skin's mass on the palm (rimcad.sim.skin)
+PAD_CONTACT_BIT = 2  # the contact bit of the palm pad's patches, which the objects carry too (rimcad.sim.skin)
 SCENE_FILE = "scene.xml"
 SIM_DIR = "sim"
 
@@ -84,6 +84,22 @@ TIMESTEP_S = 0.001
 # hinges' own inertia (a phalanx about its own rolling centre) is small next to their damping.
 # Explicit damping is stable while timestep·damping/inertia < 2; here it is at most 0.8.
 INTEGRATOR = "Euler"
+# Friction. MuJoCo's contacts are soft constraints, and with its defaults (pyramidal cones,
+# impratio 1) an object held below its friction limit still creeps, at a rate set by the
+# contact's softness: with the skins' soft normal contact (rimcad.sim.skin) the can crept 17 mm
+# in the 2 s palm-up hold at the grip's 6.7 N, and whether a grip held hung on the force (it held
+# at 6.7 N and 10 N fingers down, lost the can at 12 N and above). Static friction between skin
+# and can does not creep. Three solver settings, none a friction coefficient, make it so:
+# elliptic cones (the Coulomb cone itself, not its pyramid); friction impedance 10 times the
+# normal's (impratio, MuJoCo Menagerie's value for its Robotiq 2F-85 gripper and the Kinova Gen3
+# scenes that grasp with it), which keeps the skin soft across its surface and stiff along it;
+# and a few iterations of the noslip pass, which MuJoCo provides to remove the drift the soft
+# model leaves in the friction directions. Measured on the default hand: the grip then holds the
+# can (under 3 mm over the hold) at every force from 5.5 N to 50 N palm-up and fingers down, and
+# loses it below 5 N (rimcad.sim.grip; tests/test_sim.py).
+CONE = "elliptic"
+IMPRATIO = 10.0
+NOSLIP_ITERATIONS = 4
 # Equality constraints (rolling helpers, DIP coupling) and joint limits: time constant at
 # MuJoCo's safe minimum of two steps, critically damped, and impedance 0.9999 (MuJoCo's maximum)
 # from the first micrometre, so the rolling joint does not slip under the full tendon force.
@@ -560,7 +576,8 @@ def _hand_xml(build: BuildFolder, damping: dict[str, float], meshdir: Path | Non
     parts_dir = next(iter(build.stl.values())).parent
     _sub(root, "compiler", angle="radian", autolimits="true",
          meshdir=str(meshdir) if meshdir is not None else Path(os.path.relpath(parts_dir, sim_dir)).as_posix())
-    option = _sub(root, "option", timestep=_fmt(TIMESTEP_S), integrator=INTEGRATOR)
+    option = _sub(root, "option", timestep=_fmt(TIMESTEP_S), integrator=INTEGRATOR, cone=CONE,
+                  impratio=_fmt(IMPRATIO), noslip_iterations=str(NOSLIP_ITERATIONS))
     _sub(option, "flag", eulerdamp="disable")
     _defaults(root, spec, named)
     _assets(root, build)
