@@ -7,7 +7,9 @@ of rimcad.sim.mjcf) and once with MuJoCo's defaults for them (pyramidal cones, i
 noslip pass), everything else the same. "lost" is a move past the check's 10 mm. Simulated
 figures: deterministic on one machine, so no repeats.
 
-    python bench/grip_forces.py OUT/rim_hand [--forces 0,3,5,6.67,10,20,50]
+    python bench/grip_forces.py OUT/rim_hand [--forces 0,3,5,10,20,50]
+
+The paper's 200 mA force (rimcad.sim.grip.grip_force_n, the checks' own) is always among them.
 """
 
 from __future__ import annotations
@@ -32,10 +34,10 @@ def moves(model, spec, forces) -> dict[float, tuple[float, float]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("build", type=Path)
-    ap.add_argument("--forces", default="0,3,5,6.67,8,10,12,15,20,30,50")
+    ap.add_argument("--forces", default="0,3,5,8,10,12,15,20,30,50")
     args = ap.parse_args()
     build = read_build(args.build)
-    forces = [float(f) for f in args.forces.split(",")]
+    forces = sorted({*(float(f) for f in args.forces.split(",")), grip.grip_force_n(build.spec)})
     model = mujoco.MjModel.from_xml_path(str(build.sim_dir / SCENE_FILE))
     defaults = mujoco.MjModel.from_xml_path(str(build.sim_dir / SCENE_FILE))
     defaults.opt.cone, defaults.opt.impratio, defaults.opt.noslip_iterations = mujoco.mjtCone.mjCONE_PYRAMIDAL, 1.0, 0

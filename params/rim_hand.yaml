@@ -184,6 +184,9 @@ skin:
   material: Ecoflex 00-30         # paper section 2.1.3
   density_g_cm3: 1.07             # Smooth-On's Ecoflex 00-30 data sheet (specific gravity 1.07 g/cc);
                                   #   the paper gives no density
+  modulus_kpa: 68.9               # Smooth-On's Ecoflex series bulletin: Ecoflex 00-30's 100 % modulus,
+                                  #   10 psi; taken as the skins' Young's modulus in the simulation's
+                                  #   contact (rimcad.sim.skin), the data sheet giving no small-strain one
   sleeve:
     # One sleeve per finger and the thumb over the phalanges, open at the MCP (whose rolling
     # surfaces stay bare) and closed at the tip.

@@ -189,6 +189,7 @@ BAD_INPUTS[-5:-5] = [
              "skin.palm.pocket.thickness_mm", 6.0),
     BadInput("mold-wall-below-print-min", variant(set_key("skin.mold.wall_mm", 1.0)), "skin.mold.wall_mm", 1.0),
     BadInput("mold-draft-not-a-number", variant(set_key("skin.mold.draft_deg", "two")), "skin.mold.draft_deg", "two"),
+    BadInput("skin-modulus-given-in-mpa", variant(set_key("skin.modulus_kpa", 0.069)), "skin.modulus_kpa", 0.069),
     BadInput("skin-unknown-key", variant(set_key("skin.palm.colour", "pink")), "skin.palm.colour"),
 ]
 BAD_INPUT_IDS = [case.id for case in BAD_INPUTS]

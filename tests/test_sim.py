@@ -468,12 +468,14 @@ def test_skin_pieces_add_up_to_each_skin(build):
 
 
 def test_skin_contact_is_ecoflex_over_its_thickness(model, build):
-    """K = E·A/t with E = 69 kPa (Ecoflex 00-30's 100 % modulus), τ = √(m_can/K), in the model."""
+    """K = E·A/t with E the parameters' 68.9 kPa (Ecoflex 00-30's 100 % modulus), τ = √(m_can/K),
+    in the model."""
     from rimcad.sim import skin
 
-    c = skin.skin_contact(2.0, 18.0, 0.257, 32.0, 0.001)
+    assert build.spec.skin_material.modulus_kpa == 68.9
+    c = skin.skin_contact(2.0, 18.0, 68.9, 0.257, 32.0, 0.001)
     strip = 2 * math.sqrt(2 * 32.0 * 0.1 * 2.0)
-    assert c.stiffness_n_per_m == pytest.approx(68947.57 * strip * 18.0 * 1e-6 / 2e-3)
+    assert c.stiffness_n_per_m == pytest.approx(68900 * strip * 18.0 * 1e-6 / 2e-3)
     assert c.solref == pytest.approx((math.sqrt(0.257 / c.stiffness_n_per_m), 1.0))
     g = model.geom("rh_index_skin_distal")
     assert model.geom_priority[g.id] == 1

@@ -15,7 +15,8 @@ from rimcad.errors import InputError
 from rimcad.params import rules
 from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, THUMB_JOINTS, THUMB_STATIONS,
                                   ActuatorSpec, AlignmentSpec, BallJointSpec, CmcSpec, FingerSpec, HandSpec,
-                                  JointSpec, MaterialSpec, MeshSpec, NitinolSpec, PalmSpec, TendonSpec, ThumbSpec)
+                                  JointSpec, MaterialSpec, MeshSpec, NitinolSpec, PalmSpec, SkinMaterialSpec, TendonSpec,
+                                  ThumbSpec)
 from rimcad.params.skin import SKIN_KEYS, dump_skin, parse_skin
 
 
@@ -213,8 +214,11 @@ def parse_hand(tree: object, file: str = "<parameters>", check: bool = True) -> 
     min_wall = r.number(pr, "min_wall_mm", "print", lo=0.4, hi=5.0, unit="mm")
     bed = _bed(r, pr)
     sk = r.mapping(top["skin"], "skin", SKIN_KEYS)
-    skin = MaterialSpec(r.text(sk, "material", "skin"),
-                        r.number(sk, "density_g_cm3", "skin", lo=0.5, hi=3.0, unit="g/cm³"))
+    # Modulus bounds: castable skin silicones, from the softest Ecoflex (00-10, 100 % modulus
+    # 55 kPa) to Dragon Skin 30 (593 kPa), with room either side.
+    skin = SkinMaterialSpec(r.text(sk, "material", "skin"),
+                            r.number(sk, "density_g_cm3", "skin", lo=0.5, hi=3.0, unit="g/cm³"),
+                            r.number(sk, "modulus_kpa", "skin", lo=10.0, hi=2000.0, unit="kPa"))
     casting = parse_skin(r, sk, min_wall)
     m = r.mapping(top["mesh"], "mesh", ("tolerance_mm", "angular_tolerance_rad"))
     mesh = MeshSpec(r.number(m, "tolerance_mm", "mesh", lo=0.005, hi=1.0, unit="mm"),
@@ -384,6 +388,7 @@ def dump_hand(spec: HandSpec) -> dict:
         "print": {"material": spec.print_material.name, "density_g_cm3": spec.print_material.density_g_cm3,
                   "min_wall_mm": spec.min_wall_mm, "bed_mm": list(spec.bed_mm)},
         "skin": {"material": spec.skin_material.name, "density_g_cm3": spec.skin_material.density_g_cm3,
+                 "modulus_kpa": spec.skin_material.modulus_kpa,
                  **dump_skin(spec.skin)},
         "mesh": {"tolerance_mm": spec.mesh.tolerance_mm, "angular_tolerance_rad": spec.mesh.angular_tolerance_rad},
     }

@@ -156,6 +156,13 @@ class MaterialSpec:
 
 
 @dataclass(frozen=True)
+class SkinMaterialSpec(MaterialSpec):
+    """The skins' silicone: its modulus makes the skins' contact stiffness in the simulation."""
+
+    modulus_kpa: float
+
+
+@dataclass(frozen=True)
 class SleeveSpec:
     """A finger's or the thumb's skin: one sleeve over its phalanges, open at the MCP."""
 
@@ -238,7 +245,7 @@ class HandSpec:
     print_material: MaterialSpec
     min_wall_mm: float
     bed_mm: tuple[float, float]  # the printer's bed (x, y) the print plates are laid out on
-    skin_material: MaterialSpec
+    skin_material: SkinMaterialSpec
     mesh: MeshSpec
     skin: SkinSpec
     source: str = dataclasses.field(default="", compare=False)

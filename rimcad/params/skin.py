@@ -7,7 +7,7 @@ import dataclasses
 
 from rimcad.params.schema import AirPocketSpec, MoldSpec, PalmSkinSpec, SkinSpec, SleeveSpec
 
-SKIN_KEYS = ("material", "density_g_cm3", "sleeve", "palm", "mold")
+SKIN_KEYS = ("material", "density_g_cm3", "modulus_kpa", "sleeve", "palm", "mold")
 
 # (key, low, high, low bound open): every length in mm, angles in degrees.
 SLEEVE_BOUNDS = {"fit_mm": (-0.5, 1.0, False), "wall_mm": (0.5, 10.0, False), "joint_wall_mm": (0.5, 10.0, False),

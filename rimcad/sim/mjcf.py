@@ -653,7 +653,8 @@ def skin_layout(build: BuildFolder) -> dict[tuple[str, str], list]:
     out: dict[tuple[str, str], list] = {}
     for p in pieces:
         mass = build.skins[p.skin]["mass_g"] * 1e-3 * p.volume_mm3 / volume[p.skin] if volume[p.skin] else 0.0
-        contact = skin.skin_contact(p.thickness_mm, p.width_mm, can.mass_kg, can.diameter_mm / 2, TIMESTEP_S)
+        contact = skin.skin_contact(p.thickness_mm, p.width_mm, build.spec.skin_material.modulus_kpa, can.mass_kg,
+                                    can.diameter_mm / 2, TIMESTEP_S)
         out.setdefault((p.ray, p.segment), []).append((p, mass, contact))
     return out
 

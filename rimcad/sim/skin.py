@@ -24,9 +24,10 @@ nearest solid stand-in and is always positive definite). The palm skin's mass si
 (the carpal body), as one massive, non-colliding hull of the whole pad: the palm is the fixed
 root, so that mass matters only to the hand's weight.
 
-**Contact softness** (:func:`skin_contact`, the one derivation). Ecoflex 00-30's Young's modulus
-is taken as its data sheet's 100 % modulus, 10 psi = 69 kPa (Smooth-On, Ecoflex series technical
-bulletin; a design choice: the data sheet gives no small-strain modulus). A skin of thickness t
+**Contact softness** (:func:`skin_contact`, the one derivation). The silicone's Young's modulus
+E is the parameters' ``skin.modulus_kpa``: for Ecoflex 00-30, its data sheet's 100 % modulus,
+10 psi = 69 kPa (Smooth-On, Ecoflex series technical bulletin; a design choice: the data sheet
+gives no small-strain modulus). A skin of thickness t
 pressed flat over an area A is a spring of stiffness K = E·A/t. A is the patch of the 64 mm can
 (the paper's payload object, radius R) pressed into the skin by a tenth of its thickness: a strip
 2·√(2·R·0.1·t) wide across the skin's width under it (a sleeve's outer width, a palm patch's
@@ -34,8 +35,7 @@ size). Each piece is its own spring: the can on several palm patches meets them 
 contact is a spring–damper in acceleration (mass-normalised): it reproduces K for a body of the
 can's mass, with time constant τ = √(m_can / K) and critical damping (solref = (τ, 1)). solimp:
 impedance from 0.9 to MuJoCo's 0.95 default over the skin's thickness, so the contact hardens
-as the silicone is pressed through. Measured on the model by the palm-pad check
-(rimcad.sim.checks.check_palm_pad): the can pressed into the palm at the paper's 32 N.
+as the silicone is pressed through.
 """
 
 from __future__ import annotations
@@ -47,8 +47,6 @@ import numpy as np
 
 from rimcad.sim.scheme import M_PER_MM
 
-# Smooth-On, Ecoflex series technical bulletin: Ecoflex 00-30, 100 % modulus 10 psi (69 kPa).
-ECOFLEX_0030_MODULUS_PA = 10 * 6894.757
 # The skin is pressed by a tenth of its thickness when its contact area is taken (see above).
 REFERENCE_INDENTATION = 0.1
 # Design choice: palm patches this size (mm) over the palm plane: about a metacarpal's width, so
@@ -230,13 +228,13 @@ class SkinContact:
     solimp: tuple[float, float, float]
 
 
-def skin_contact(thickness_mm: float, width_mm: float, reference_mass_kg: float, radius_mm: float,
-                 timestep_s: float) -> SkinContact:
-    """The soft contact of a skin (module docstring): K = E·A/t for the can (radius, mass)
-    pressed a tenth of the thickness into it over ``width_mm``; τ = √(m/K), never below MuJoCo's
-    stable minimum of two time steps."""
+def skin_contact(thickness_mm: float, width_mm: float, modulus_kpa: float, reference_mass_kg: float,
+                 radius_mm: float, timestep_s: float) -> SkinContact:
+    """The soft contact of a skin of Young's modulus ``modulus_kpa`` (module docstring): K = E·A/t
+    for the can (radius, mass) pressed a tenth of the thickness into it over ``width_mm``;
+    τ = √(m/K), never below MuJoCo's stable minimum of two time steps."""
     strip = 2.0 * math.sqrt(2.0 * radius_mm * REFERENCE_INDENTATION * thickness_mm)
     area = strip * width_mm
-    k = ECOFLEX_0030_MODULUS_PA * area * M_PER_MM**2 / (thickness_mm * M_PER_MM)
+    k = modulus_kpa * 1e3 * area * M_PER_MM**2 / (thickness_mm * M_PER_MM)
     tau = max(math.sqrt(reference_mass_kg / k), 2 * timestep_s)
     return SkinContact(k, area, tau, (tau, 1.0), (SOLIMP_START, SOLIMP_END, thickness_mm * M_PER_MM))
