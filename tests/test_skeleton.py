@@ -266,7 +266,10 @@ def test_rotation_stop_lands_just_past_the_range_wherever_the_bearing_tilts(skel
     stays inside the round end's width."""
     t, c = skeleton.thumb, default_spec.thumb.cmc
     for soonest, latest in t.rotation_stop_deg:
-        assert c.rom_deg < soonest <= latest < c.rom_deg + 5.0
+        # The slot's ends are cut where the pin reaches at the range plus the margin, at the tilt
+        # that reaches farthest; the landings are found apart from that, by bisection at each tilt.
+        assert soonest == pytest.approx(c.rom_deg + rotation_stop.MARGIN_DEG, abs=0.01)
+        assert latest < c.rom_deg + 5.0
     assert (rotation_stop.STEM_HALF_WIDTH_MM + c.bearing_width_mm / 2 * math.sin(math.radians(c.bearing_tilt_deg))
             < rotation_stop.PIN_RADIUS_MM)
     pin = {lug.name: lug for lug in t.parts["metacarpal"].lugs}["rotation_stop_pin"]

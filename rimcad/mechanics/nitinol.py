@@ -58,6 +58,7 @@ import numpy as np
 
 from rimcad import data
 from rimcad.params.schema import HandSpec
+from rimcad.units import M_PER_MM
 
 TABLE = "table3_4_nitinol"
 JOINTS = ("dip", "pip", "mcp")
@@ -82,7 +83,6 @@ IP_WIRES = 1
 UNTABULATED_RHO_ROW = "mcp"
 
 _MPA_PER_GPA = 1000.0
-_M_PER_MM = 1e-3
 
 
 # -- strain ----------------------------------------------------------------------------------
@@ -127,7 +127,7 @@ def second_moment_mm4(diameter_mm: float) -> float:
 
 def second_moment_m4(diameter_mm: float) -> float:
     """:func:`second_moment_mm4` in m⁴."""
-    return second_moment_mm4(diameter_mm) * _M_PER_MM**4
+    return second_moment_mm4(diameter_mm) * M_PER_MM**4
 
 
 def flexural_rigidity_nm2(diameter_mm: float, youngs_modulus_gpa: float) -> float:
@@ -138,7 +138,7 @@ def flexural_rigidity_nm2(diameter_mm: float, youngs_modulus_gpa: float) -> floa
 def bending_moment_nm(diameter_mm: float, youngs_modulus_gpa: float, bend_radius_mm: float) -> float:
     """Moment of one wire bent to ``bend_radius_mm``: M = E·I/ρ, in N·m (linear elastic)."""
     _positive(bend_radius_mm=bend_radius_mm)
-    return flexural_rigidity_nm2(diameter_mm, youngs_modulus_gpa) / (bend_radius_mm * _M_PER_MM)
+    return flexural_rigidity_nm2(diameter_mm, youngs_modulus_gpa) / (bend_radius_mm * M_PER_MM)
 
 
 def bend_length_mm(bend_radius_mm: float, functional_angle_deg: float) -> float:
@@ -155,7 +155,7 @@ def return_stiffness_nm_per_rad(diameter_mm: float, youngs_modulus_gpa: float, w
     if wires < 1:
         raise ValueError(f"wires must be at least 1 (got {wires})")
     _positive(bend_length_mm=bend_length_mm)
-    return wires * flexural_rigidity_nm2(diameter_mm, youngs_modulus_gpa) / (bend_length_mm * _M_PER_MM)
+    return wires * flexural_rigidity_nm2(diameter_mm, youngs_modulus_gpa) / (bend_length_mm * M_PER_MM)
 
 
 def bend_radius_at_mm(bend_length_mm_: float, angle_rad: float) -> float:

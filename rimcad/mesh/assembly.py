@@ -10,11 +10,11 @@ import trimesh
 
 from rimcad.mesh.validity import load_stl
 from rimcad.skeleton import Skeleton
+from rimcad.units import M_PER_MM
 
 # Design choice: one colour per kind of part, so a viewer tells them apart at a glance.
 COLOURS = {"carpal": (196, 170, 120), "metacarpal": (214, 196, 160), "proximal": (230, 214, 180),
            "middle": (238, 224, 196), "distal": (246, 236, 214)}
-MM_TO_M = 0.001
 
 
 def part_colours(skeleton: Skeleton) -> dict[str, tuple[int, int, int]]:
@@ -36,6 +36,6 @@ def glb_bytes(skeleton: Skeleton, stl_files: dict[str, Path]) -> bytes:
     for name in frames:
         mesh = load_stl(stl_files[name])
         mesh.visual.face_colors = (*colours[name], 255)
-        scale = np.diag([MM_TO_M, MM_TO_M, MM_TO_M, 1.0])
+        scale = np.diag([M_PER_MM, M_PER_MM, M_PER_MM, 1.0])
         scene.add_geometry(mesh, node_name=name, geom_name=name, transform=scale @ frames[name])
     return scene.export(file_type="glb")

@@ -15,11 +15,11 @@ from html import escape
 from importlib import resources
 from pathlib import Path
 
+from rimcad.sim.mjcf import RENDER_DIR
 from rimcad.skeleton import Skeleton
 
 REPORT_FILE = "report.html"
 REPORT_DIR = "report"
-RENDER_DIR = "renders"  # rimcad sim's pictures (rimcad.sim.render.RENDER_DIR)
 SIM_RESULTS = f"{RENDER_DIR}/sim_checks.json"
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-M_TO_MM = 1000.0
+from rimcad.units import M_PER_MM
 
 
 def glb_triangles(glb: Path) -> tuple[np.ndarray, np.ndarray, list[dict]]:
@@ -32,7 +32,7 @@ def glb_triangles(glb: Path) -> tuple[np.ndarray, np.ndarray, list[dict]]:
         v = np.asarray(mesh.vertices, float) @ transform[:3, :3].T + transform[:3, 3]
         faces = np.asarray(mesh.faces, np.int64)
         colour = mesh.visual.face_colors[0][:3] if len(faces) else np.array([200, 200, 200])
-        positions.append(v * M_TO_MM)
+        positions.append(v / M_PER_MM)  # the glTF's metres back to the page's millimetres
         triangles.append(faces + offset)
         parts.append({"name": node, "colour": [int(c) for c in colour], "first": first, "count": int(faces.size)})
         offset += len(v)

@@ -44,8 +44,8 @@ from rimcad.sim.mjcf import (
     tendon_routes,
 )
 from rimcad.sim.scene import OBJECTS, PINCH_GAP_TOLERANCE_MM, pinch_pad_mm, rest_on_hand
-from rimcad.sim.scheme import M_PER_MM
 from rimcad.sim.state import equality_residuals_rad, joint_direction, set_pose
+from rimcad.units import M_PER_MM
 
 # The bars, from the task that set them (the simulation's acceptance list).
 FK_TOLERANCE_MM = 0.5

@@ -59,11 +59,12 @@ from rimcad.mechanics import nitinol
 from rimcad.params import load_hand
 from rimcad.params.schema import HandSpec
 from rimcad.sim import scheme, skin
-from rimcad.sim.scheme import JOINTS, M_PER_MM
+from rimcad.sim.scheme import JOINTS
 from rimcad.skeleton import SEGMENTS, Skeleton, build_skeleton
 from rimcad.skeleton.finger import JOINT_SEGMENTS, FingerSkeleton
 from rimcad.skeleton.frames import apply, rot_x
 from rimcad.skeleton.thumb import THUMB_SEGMENTS, ThumbSkeleton
+from rimcad.units import M_PER_MM
 
 HAND_FILE = "rim_hand.xml"
 CARPAL = "carpal"  # the segment name of a tendon point in the carpal block (on the palm)
@@ -72,6 +73,7 @@ PALM_SKIN_CLASS = "palm_skin"
 PAD_CONTACT_BIT = 2  # the contact bit of the palm pad's patches, which the objects carry too (rimcad.sim.skin)
 SCENE_FILE = "scene.xml"
 SIM_DIR = "sim"
+RENDER_DIR = "renders"  # what rimcad sim writes beside it: its pictures and its results
 
 # Design choice: 1 ms steps. The equality and limit constraints below are made as stiff as
 # MuJoCo allows at this step (time constant 2·timestep, its safe minimum); the fastest joint

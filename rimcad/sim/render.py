@@ -18,8 +18,8 @@ import zlib
 from pathlib import Path
 
 from rimcad.mesh.validity import Finding
+from rimcad.sim.mjcf import RENDER_DIR
 
-RENDER_DIR = "renders"
 GL_DEFAULT = "egl"
 # Design choices, display only: picture size, and the free camera's distance as a fraction of
 # MuJoCo's default (which frames the whole scene, the parked objects included).

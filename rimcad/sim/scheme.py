@@ -51,6 +51,7 @@ import numpy as np
 from rimcad.skeleton.finger import JOINT_SEGMENTS, FingerSkeleton
 from rimcad.skeleton.thumb import THUMB_SEGMENTS, ThumbSkeleton
 from rimcad.skeleton.frames import rot_z, translate
+from rimcad.units import M_PER_MM
 
 SIDE_PREFIX = {"right": "rh", "left": "lh"}
 JOINTS = ("mcp", "pip", "dip")
@@ -66,7 +67,6 @@ THUMB_JOINT_SEGMENTS = dict(zip(THUMB_JOINTS, zip(THUMB_SEGMENTS, THUMB_SEGMENTS
 CMC_AXES = (("flexion", (0.0, 0.0, 1.0)), ("abduction", (0.0, 1.0, 0.0)), ("rotation", (1.0, 0.0, 0.0)))
 # Helper hinges: name suffix and their angle per unit of the named joint's angle.
 HELPERS = (("roll1", 0.5), ("roll2", -0.5))
-M_PER_MM = 1e-3  # the one mm → m conversion factor of rimcad.sim
 # The written hinges must reproduce the skeleton's joint to this (mm, and rotation entries).
 _EXACT_TOLERANCE = 1e-9
 _CHECK_ANGLES_DEG = (-30.0, 0.0, 30.0, 60.0, 90.0, 120.0)

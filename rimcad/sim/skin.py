@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rimcad.sim.scheme import M_PER_MM
+from rimcad.units import M_PER_MM
 
 # The skin is pressed by a tenth of its thickness when its contact area is taken (see above).
 REFERENCE_INDENTATION = 0.1
