@@ -15,8 +15,10 @@ import pytest
 
 from bad_inputs import BAD_INPUT_IDS, BAD_INPUTS, DEFAULT_PARAMS, BadInput
 
-# A build that got past validation would take far longer than this.
-TIMEOUT_S = 60
+# A guard against a hang, not a timing: what shows that validation stopped the build is that
+# nothing was written. The slowest refusal (a hand too short, found by searching the scaled
+# hands' limit) takes about 18 s alone, and the suite runs two workers on two cores.
+TIMEOUT_S = 180
 # Cases also run against an --out folder that does not exist yet: one per stage of validation.
 FRESH_OUT_CASES = ("unknown-key", "ratio-given-in-cm", "channel-leaves-thin-wall", "malformed-yaml",
                    "missing-file")
