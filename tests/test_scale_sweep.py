@@ -109,6 +109,26 @@ def test_the_model_compiles_and_its_fingertips_follow_the_skeleton(extreme):
     assert len(tips) == 5 and all(f.ok for f in tips), [f.detail for f in tips if not f.ok]
 
 
+def test_the_small_thumbs_tendons_pull_and_its_palm_squeezes_as_the_default_does(extreme):
+    """The thumb's five tendons pulled alone at the stall force, and the palm squeezed across,
+    on the smallest left hand: its light thumb stays stable under the explicit damping (critical
+    damping alone blew its MCP and IP up in 24 ms) and the squeeze runs across a mirrored palm.
+    (Its fingers reach and hold their couplings too, but the index's and middle's skins press on
+    their neighbours' at the narrowest gaps, and their friction keeps those fingers from coming
+    back within 5° of neutral: see the README's per-user hands.)"""
+    from rimcad.sim import checks as simchecks
+    from rimcad.sim.mjcf import HAND_FILE, read_build
+
+    _, result = extreme
+    build = read_build(result.out_dir)
+    _, models = simchecks.check_compiles(build)
+    pulls, _ = simchecks.check_pulls(models[HAND_FILE], build)
+    thumb = [f for f in pulls if f.artifact == "lh_thumb"]
+    assert len(thumb) == 16 and all(f.ok for f in thumb), [f"{f.check}: {f.detail}" for f in thumb if not f.ok]
+    (squeeze,) = simchecks.check_palm_compression(models[HAND_FILE], build)
+    assert squeeze.ok, squeeze.detail
+
+
 def test_a_left_hands_joints_carry_lh_names_and_flex_toward_the_palm(extreme):
     import mujoco
 

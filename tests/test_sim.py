@@ -395,6 +395,29 @@ def test_grip_check_catches_a_grip_that_loses_the_can(model, build, monkeypatch)
     assert not found.ok and g.hold_move_mm > grip.MAX_MOVE_MM
 
 
+def test_damping_keeps_the_explicit_integrator_stable(hand, build):
+    """The written damping on the named joints' coupled inertia: timestep × its fastest decay
+    rate within DAMPING_STABILITY (half of explicit Euler's limit of 2)."""
+    from rimcad.sim.mjcf import DAMPING_STABILITY, named_joints
+
+    names = [n for n, j in named_joints(build.spec, build.skeleton).items() if j.cls != "dip"]
+    damping = [hand.dof_damping[hand.joint(n).dofadr[0]] for n in names]
+    rate = state.explicit_damping_rate(state.reduced_mass(hand, names), damping)
+    assert hand.opt.timestep * rate <= DAMPING_STABILITY * 1.001  # the written digits round
+
+
+def test_stable_damping_caps_the_joint_with_the_least_coupled_inertia():
+    """Two coupled joints: critical damping on the light one breaks the bound, so it is capped
+    (its coupled inertia the smaller) and the heavy one keeps what it asked for."""
+    reduced = np.array([[4e-6, 1.5e-6], [1.5e-6, 1e-6]])
+    wanted = [5e-4, 1.5e-3]
+    assert 1e-3 * state.explicit_damping_rate(reduced, wanted) > 1.0
+    got = state.stable_damping(reduced, wanted, 1e-3, 1.0)
+    assert 1e-3 * state.explicit_damping_rate(reduced, got) == pytest.approx(1.0, rel=1e-6)
+    assert got[0] == wanted[0] and got[1] < wanted[1]
+    assert list(state.stable_damping(reduced, [1e-5, 1e-5], 1e-3, 1.0)) == [1e-5, 1e-5]
+
+
 def test_grip_force_is_the_papers_200_mA_inside_ctrlrange(model, build):
     force = grip.grip_force_n(build.spec)
     assert force == pytest.approx(build.spec.actuator.max_tendon_force_n * 0.2 / grip.STALL_CURRENT_A)

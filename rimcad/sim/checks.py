@@ -608,8 +608,11 @@ def check_palm_compression(model, build: BuildFolder) -> list[Finding]:
     data = mj.MjData(model)
     mj.mj_forward(model, data)
     palm = model.body(scheme.palm_name(side)).id
-    across = data.xmat[palm].reshape(3, 3)[:, 2]  # the hand's z in the world
     a, b = (model.body(scheme.body_name(side, f, "proximal")).id for f in COMPRESSION_RAYS)
+    # Across the palm, from the little finger toward the index: the hand's z on a right hand,
+    # its −z on a left one (rimcad.skeleton.mirror).
+    z = data.xmat[palm].reshape(3, 3)[:, 2].copy()  # a copy: data.xmat changes as it steps
+    across = z * math.copysign(1.0, float((data.xpos[a] - data.xpos[b]) @ z))
     little_cmc = model.joint(scheme.joint_name(side, COMPRESSION_RAYS[1], "cmc"))
     top = math.radians(build.skeleton.fingers[COMPRESSION_RAYS[1]].cmc_rom_deg[1])
 

@@ -34,9 +34,11 @@ What the model is (the numbers that are design choices say so where they stand b
   cross them and the contacts of a grasp (the paper: "passively deformed", Table 7).
 - Nitinol returns: stiffness from :mod:`rimcad.mechanics.nitinol` on the named joints,
   springref 0 (the neutral pose is the wires' straight state); damping critical on each joint
-  (:data:`DAMPING_RATIO`), found by compiling the model once undamped (two passes).
+  (:data:`DAMPING_RATIO`), capped where the explicit integrator needs it
+  (:data:`DAMPING_STABILITY`), found by compiling the model once undamped (two passes).
 - Integration: semi-implicit Euler with explicit damping (:data:`INTEGRATOR`, and why).
-- Contact: the hand's collision geoms carry the skin's friction (:data:`HAND_FRICTION`).
+- Contact: the hand's collision geoms carry the skin's friction (:data:`HAND_FRICTION`); the
+  solver's friction settings keep static friction from creeping (:data:`CONE`).
 - Skins (rimcad.sim.skin): each sleeve cut at its joints into one piece per phalanx, the palm
   pad into patches on the palm and the bones that move under it; soft contact from Ecoflex
   00-30's modulus and the skin's thickness; the manifest's masses on the bodies they cover.
@@ -116,6 +118,14 @@ CONSTRAINT_SOLIMP = (0.9999, 0.9999, 0.001)
 # follows (exact under the ⅔ coupling: the same dissipated power), because the DIP hinge's own
 # inertia is too small for an explicit damper at this step.
 DAMPING_RATIO = 1.0
+# Explicit damping is stable while timestep × the fastest decay rate of the damped joints is
+# under 2, the rate taken on their coupled inertia: a thumb's IP with its MCP free to turn back
+# has a quarter of the inertia it has with the MCP held. Critical damping passes that on the
+# default hand's thumb MCP and IP by a hair and fails it on smaller hands (measured: the 165 mm
+# hand's thumb, pulled at 50 N, oscillated step against step and blew up in 24 ms). Design
+# choice: the damping is kept within half the limit, capping the joints whose coupled inertia is
+# smallest (rimcad.sim.state.stable_damping); the others stay critically damped.
+DAMPING_STABILITY = 1.0
 # Damping is rounded to this many significant digits, so that the written text does not hang on
 # the last bits of a compile.
 DAMPING_DIGITS = 4
@@ -538,12 +548,11 @@ def hand_model(build: BuildFolder) -> HandModel:
     parts_dir = next(iter(build.stl.values())).parent
     undamped = _hand_xml(build, {}, meshdir=parts_dir)
     model = compile_text(undamped)
-    damping = {}
-    for name, n in named_joints(build.spec, build.skeleton).items():
-        if n.cls == "dip":
-            continue  # its share sits on the PIP it follows (DAMPING_RATIO)
-        k, inertia = state.effective_joint(model, name)
-        damping[name] = float(f"{2 * DAMPING_RATIO * math.sqrt(k * inertia):.{DAMPING_DIGITS}g}")
+    names = [name for name, n in named_joints(build.spec, build.skeleton).items()
+             if n.cls != "dip"]  # a DIP's share sits on the PIP it follows (DAMPING_RATIO)
+    critical = [2 * DAMPING_RATIO * math.sqrt(math.prod(state.effective_joint(model, name))) for name in names]
+    damped = state.stable_damping(state.reduced_mass(model, names), critical, TIMESTEP_S, DAMPING_STABILITY)
+    damping = {name: float(f"{b:.{DAMPING_DIGITS}g}") for name, b in zip(names, damped)}
     hand_xml = _hand_xml(build, damping)
     scene_xml, keys = scene.scene(build, _hand_xml(build, damping, meshdir=parts_dir))
     return HandModel(hand_xml, scene_xml, rolling_joints(build.skeleton), named_joints(build.spec, build.skeleton),

@@ -65,7 +65,7 @@ def _draw(build_dir: Path) -> list[Path]:
     import mujoco
 
     from rimcad.atomic import write_bytes
-    from rimcad.sim import grip
+    from rimcad.sim import grip, scheme
     from rimcad.sim.mjcf import SCENE_FILE, read_build
     from rimcad.sim.scene import OBJECTS
 
@@ -79,7 +79,7 @@ def _draw(build_dir: Path) -> list[Path]:
 
         rgba = model.geom_rgba.copy()
         objects = [model.geom(o.name).id for o in OBJECTS]
-        palm = model.body("rh_palm").id
+        palm = model.body(scheme.palm_name(build.spec.side)).id
 
         def shot(name: str, lookat, distance: float, azimuth: float | None = None,
                  elevation: float | None = None) -> None:

@@ -123,6 +123,41 @@ def effective_joint(model, name: str) -> tuple[float, float]:
     return float(k), float(u @ mass @ u)
 
 
+def reduced_mass(model, names) -> np.ndarray:
+    """The mass matrix in the named joints' coordinates (each moving with the joints tied to
+    it), at the neutral pose: what the explicit integrator's damping acts on."""
+    mj = _mujoco()
+    data = mj.MjData(model)
+    mj.mj_forward(model, data)
+    u = np.column_stack([joint_direction(model, n) for n in names])
+    return u.T @ full_mass_matrix(model, data) @ u
+
+
+def explicit_damping_rate(reduced: np.ndarray, damping) -> float:
+    """The fastest decay rate (1/s) of joint damping ``damping`` (one per reduced coordinate) on
+    the reduced mass: explicit Euler stays stable while timestep × this < 2."""
+    return float(np.linalg.eigvals(np.linalg.solve(reduced, np.diag(damping))).real.max())
+
+
+def stable_damping(reduced: np.ndarray, wanted, timestep_s: float, bound: float) -> np.ndarray:
+    """``wanted`` damping, each joint's capped at c·I_free/timestep (I_free: its inertia with
+    every other joint free, 1/(M⁻¹)ᵢᵢ, the smallest it meets) with the largest c that keeps
+    timestep × :func:`explicit_damping_rate` within ``bound``; ``wanted`` itself if it does."""
+    wanted = np.asarray(wanted, dtype=float)
+    if timestep_s * explicit_damping_rate(reduced, wanted) <= bound:
+        return wanted
+    free = 1.0 / np.diag(np.linalg.inv(reduced))
+
+    def capped(c: float) -> np.ndarray:
+        return np.minimum(wanted, c * free / timestep_s)
+
+    lo, hi = 0.0, float((wanted * timestep_s / free).max())
+    for _ in range(40):  # bisection on c: the rate grows with it
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if timestep_s * explicit_damping_rate(reduced, capped(mid)) <= bound else (lo, mid)
+    return capped(lo)
+
+
 def warnings(data) -> dict[str, int]:
     """MuJoCo's warning counters that are not zero, by name."""
     mj = _mujoco()
