@@ -524,7 +524,7 @@ def check_grip(model, build: BuildFolder) -> tuple[list[Finding], grip.Grip]:
       ways: a grip that held only near one force would be a lucky point, not a grip.
 
     Beside them: the 70 mm ball's CMC 4 and 5 (the paper, 27° and 29°). Returns the findings and
-    the fingers-down grip at 200 mA (the power_grip keyframe's state)."""
+    the fingers-down grip at 200 mA."""
     spec = build.spec
     ways = {"palm-up": grip.PALM_UP, "fingers down": grip.HOLD_GRAVITY}
     held = {w: grip.power_grip(model, spec, hold_gravity=g) for w, g in ways.items()}
@@ -571,9 +571,9 @@ def check_grip(model, build: BuildFolder) -> tuple[list[Finding], grip.Grip]:
 def check_payload(model, build: BuildFolder) -> list[Finding]:
     """Section 4.4.1's payload, soft palm against rigid (rimcad.sim.grip): fingers down at 200 mA,
     the pull on the can ramped until it slips. The paper: the soft palm holds more than twice the
-    rigid palm's. The model does not reproduce that at 200 mA (measured: the two within a few
-    grams, see the README), so the check asks what it can stand behind, that the soft palm holds
-    the can and more, and reports both payloads and their ratio against the paper's."""
+    rigid palm's. The model does not reproduce that at 200 mA (measured on the default hand: the
+    two within 4 %, see the README), so the check asks what it can stand behind, that the soft
+    palm holds the can and more, and reports both payloads and their ratio against the paper's."""
     spec = build.spec
     soft = grip.power_grip(model, spec, payload=True)
     rigid = grip.power_grip(grip.rigid_palm(model, spec.side), spec, payload=True)
