@@ -51,7 +51,6 @@ import numpy as np
 from rimcad.skeleton.finger import JOINT_SEGMENTS, FingerSkeleton
 from rimcad.skeleton.thumb import THUMB_SEGMENTS, ThumbSkeleton
 from rimcad.skeleton.frames import rot_z, translate
-from rimcad.units import M_PER_MM
 
 SIDE_PREFIX = {"right": "rh", "left": "lh"}
 JOINTS = ("mcp", "pip", "dip")
