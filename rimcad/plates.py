@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from rimcad.errors import InputError
+from rimcad.skeleton.frames import rot_z
 
 PLATES_DIR = "plates"
 # Design choices: the bed's edge kept clear for a skirt and the bed clips; a gap between parts
@@ -126,9 +127,8 @@ def _spin(xy: np.ndarray) -> tuple[float, tuple[float, float]]:
     return best
 
 
-def _rot_z(deg: float) -> np.ndarray:
-    a = np.radians(deg)
-    return np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]])
+def _turn_z(deg: float) -> np.ndarray:
+    return rot_z(np.radians(deg))[:3, :3]
 
 
 def orient(item: PrintItem, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -148,7 +148,7 @@ def orient(item: PrintItem, vertices: np.ndarray, faces: np.ndarray) -> np.ndarr
     deg, (w, d) = _spin((vertices @ tilt.T)[:, :2])
     if d > w:  # the long side along x: shelves fill better
         deg += 90.0
-    return _rot_z(deg) @ tilt
+    return _turn_z(deg) @ tilt
 
 
 def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str, tuple[np.ndarray, np.ndarray]],
@@ -164,7 +164,7 @@ def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str
         pv = v @ r.T
         size = pv.max(axis=0) - pv.min(axis=0)
         if size[0] > usable[0] + 1e-9 or size[1] > usable[1] + 1e-9:
-            turn = _rot_z(90.0)
+            turn = _turn_z(90.0)
             if size[1] <= usable[0] and size[0] <= usable[1]:
                 r, pv, size = turn @ r, pv @ turn.T, size[[1, 0, 2]]
             else:

@@ -68,6 +68,11 @@ class PalmGeometry:
         reach = r * rho - (0.0 if inset is None else inset)
         return np.asarray(self.centre) + u * reach[:, None]
 
+    def grid(self) -> np.ndarray:
+        """(x, z) of every grid point, ring by ring from the centre: (rings + 1, rays, 2), the
+        rows of :attr:`inner` and :attr:`outer`."""
+        return np.array([self.points(r) for r in np.arange(self.rings + 1) / self.rings])
+
 
 def _pieces(part: PartGeometry) -> list[tuple]:
     """A part's bounding volume as convex slabs: (x0, x1, (y_lo, y_hi, z_lo, z_hi) at x0 and at

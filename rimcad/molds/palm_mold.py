@@ -199,8 +199,7 @@ def _high_points(geom: PalmGeometry, m: MoldSpec, spacing_mm: float = 12.0) -> l
     """Poured palm up, the outer face's local maxima are where air gathers: the highest takes the
     sprue, the others (at least ``spacing_mm`` apart) a vent each."""
     outer = np.asarray(geom.outer)
-    rho = np.arange(geom.rings + 1) / geom.rings
-    xz = np.array([geom.points(r) for r in rho])
+    xz = geom.grid()
     ring = outer[1:]
     nb = [np.roll(ring, 1, axis=1), np.roll(ring, -1, axis=1),
           np.vstack([np.full((1, ring.shape[1]), outer[0, 0]), ring[:-1]]), np.vstack([ring[1:], ring[-1:] - 1.0])]

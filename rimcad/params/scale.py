@@ -308,6 +308,7 @@ def gap_floors(base: HandSpec, f: Factors, narrow: bool = True) -> GapFloors:
     two fingers (or the palm), which sets how far the flexed rays swing toward each other.
     With ``narrow`` the others' floors are searched (the least fraction of the base's gap that
     still clears); without, they are 1 (a broader hand spreads them with the breadth)."""
+    from rimcad.skeleton import build_skeleton
     from rimcad.skeleton.clearance import ClearanceError, check_clearance
 
     key = (base.sha256(), f.length, f.radii, tuple(sorted(f.fingers.items())), f.thumb, narrow)
@@ -325,7 +326,7 @@ def gap_floors(base: HandSpec, f: Factors, narrow: bool = True) -> GapFloors:
         # propagates, and the refusal names that measurement.
         spec = parse_hand(scaled_tree(base, dataclasses.replace(f, breadth=1.0, gaps=tuple(trial))), base.source)
         try:
-            check_clearance(_layout(spec), only=only - held)
+            check_clearance(build_skeleton(spec, walls=False), only=only - held)
         except ClearanceError as exc:
             return f"{exc.parts[0]} / {exc.parts[1]} at {exc.where}"
         return None
@@ -361,19 +362,6 @@ def gap_floors(base: HandSpec, f: Factors, narrow: bool = True) -> GapFloors:
     out = GapFloors(rays, tuple(gaps), held, tuple(why))
     _FLOORS[key] = out
     return out
-
-
-def _layout(spec: HandSpec):
-    """The skeleton's layout without its wall checks, which moving whole rays does not change
-    (scale_hand checks the walls of the hand it makes)."""
-    from rimcad.skeleton import Skeleton
-    from rimcad.skeleton.palm import build_carpal
-
-    fingers = {name: build_finger(spec, f) for name, f in spec.fingers.items()}
-    thumb = build_thumb(spec)
-    carpal = build_carpal([(name, f.seat_frame, f.seat) for name, f in fingers.items()]
-                          + [("thumb", thumb.seat_frame, thumb.seat), ("thenar", thumb.guide_frame, thumb.guide)])
-    return Skeleton(spec, fingers, thumb, carpal)
 
 
 def _with_gaps(f: Factors, b: float, fl: GapFloors) -> Factors:

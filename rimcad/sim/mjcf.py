@@ -40,8 +40,8 @@ What the model is (the numbers that are design choices say so where they stand b
 - Contact: the hand's collision geoms carry the skin's friction (:data:`HAND_FRICTION`); the
   solver's friction settings keep static friction from creeping (:data:`CONE`).
 - Skins (rimcad.sim.skin): each sleeve cut at its joints into one piece per phalanx, the palm
-  pad into patches on the palm and the bones that move under it; soft contact from Ecoflex
-  00-30's modulus and the skin's thickness; the manifest's masses on the bodies they cover.
+  pad into patches on the palm and the bones that move under it; soft contact from the skin's
+  modulus (``skin.modulus_kpa``) and its thickness; the manifest's masses on the bodies they cover.
 """
 
 from __future__ import annotations
@@ -92,8 +92,8 @@ INTEGRATOR = "Euler"
 # impratio 1) an object held below its friction limit still creeps, at a rate set by the
 # contact's softness: with the skins' soft normal contact (rimcad.sim.skin) the can crept out of
 # the palm-up grip at every force, and fingers down the grip held it only at 6.7 and 8 N
-# (python bench/grip_forces.py prints both). Static friction between skin and can does not creep. Three solver settings, none a friction coefficient, make it so:
-# elliptic cones (the Coulomb cone itself, not its pyramid); friction impedance 10 times the
+# (python bench/grip_forces.py prints both). Static friction between skin and can does not
+# creep. Three solver settings, none a friction coefficient, make it so: elliptic cones (the Coulomb cone itself, not its pyramid); friction impedance 10 times the
 # normal's (impratio, MuJoCo Menagerie's value for its Robotiq 2F-85 gripper and the Kinova Gen3
 # scenes that grasp with it), which keeps the skin soft across its surface and stiff along it;
 # and a few iterations of the noslip pass, which MuJoCo provides to remove the drift the soft
@@ -549,8 +549,10 @@ def hand_model(build: BuildFolder) -> HandModel:
     model = compile_text(undamped)
     names = [name for name, n in named_joints(build.spec, build.skeleton).items()
              if n.cls != "dip"]  # a DIP's share sits on the PIP it follows (DAMPING_RATIO)
-    critical = [2 * DAMPING_RATIO * math.sqrt(math.prod(state.effective_joint(model, name))) for name in names]
-    damped = state.stable_damping(state.reduced_mass(model, names), critical, TIMESTEP_S, DAMPING_STABILITY)
+    reduced = state.reduced_mass(model, names)  # its diagonal: each joint's inertia, the others held
+    critical = [2 * DAMPING_RATIO * math.sqrt(state.joint_stiffness(model, name) * reduced[i, i])
+                for i, name in enumerate(names)]
+    damped = state.stable_damping(reduced, critical, TIMESTEP_S, DAMPING_STABILITY)
     damping = {name: float(f"{b:.{DAMPING_DIGITS}g}") for name, b in zip(names, damped)}
     hand_xml = _hand_xml(build, damping)
     scene_xml, keys = scene.scene(build, _hand_xml(build, damping, meshdir=parts_dir))

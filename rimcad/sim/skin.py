@@ -138,8 +138,7 @@ def _sleeve_pieces(skeleton, sleeve) -> list[SkinPiece]:
 
 
 def _palm_pieces(skeleton, pad) -> list[SkinPiece]:
-    rho = np.arange(pad.rings + 1) / pad.rings
-    xz = np.vstack([pad.points(r) for r in rho])
+    xz = pad.grid().reshape(-1, 2)
     inner, outer = np.ravel(pad.inner), np.ravel(pad.outer)
     grow = skeleton.spec.skin.palm.grid_mm
     lo = xz.min(axis=0)
@@ -214,8 +213,7 @@ def skin_pieces(skeleton) -> tuple[SkinPiece, ...]:
 def palm_pad_points_mm(skeleton) -> np.ndarray:
     """Every grid point of the palm pad's two faces, hand frame (the pad's mass hull)."""
     pad = _pad(skeleton)
-    rho = np.arange(pad.rings + 1) / pad.rings
-    xz = np.vstack([pad.points(r) for r in rho])
+    xz = pad.grid().reshape(-1, 2)
     return np.vstack([np.column_stack([xz[:, 0], np.ravel(f), xz[:, 1]]) for f in (pad.inner, pad.outer)])
 
 

@@ -111,16 +111,12 @@ def full_mass_matrix(model, data) -> np.ndarray:
     return mass
 
 
-def effective_joint(model, name: str) -> tuple[float, float]:
-    """(stiffness N·m/rad, inertia kg·m²) of a named joint's coordinate in the neutral pose,
-    the springs of the joints tied to it included (a DIP following its PIP)."""
-    mj = _mujoco()
-    data = mj.MjData(model)
-    mj.mj_forward(model, data)
-    mass = full_mass_matrix(model, data)
+def joint_stiffness(model, name: str) -> float:
+    """The stiffness (N·m/rad) of a named joint's coordinate, the springs of the joints tied to
+    it included (a DIP following its PIP). Its inertia about that coordinate, the others held,
+    is the diagonal of :func:`reduced_mass`."""
     u = joint_direction(model, name)
-    k = sum(model.jnt_stiffness[model.dof_jntid[i]] * u[i] ** 2 for i in np.nonzero(u)[0])
-    return float(k), float(u @ mass @ u)
+    return float(sum(model.jnt_stiffness[model.dof_jntid[i]] * u[i] ** 2 for i in np.nonzero(u)[0]))
 
 
 def reduced_mass(model, names) -> np.ndarray:

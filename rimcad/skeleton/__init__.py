@@ -134,18 +134,22 @@ class Skeleton:
         return wires
 
 
-def build_skeleton(spec: HandSpec) -> Skeleton:
+def build_skeleton(spec: HandSpec, walls: bool = True) -> Skeleton:
     """Lay out the hand; raises InputError when a feature breaks the minimum wall. A left hand
-    is the right one laid out and checked, then mirrored (rimcad.skeleton.mirror)."""
+    is the right one laid out and checked, then mirrored (rimcad.skeleton.mirror). Without
+    ``walls`` the wall checks are skipped: the scaling's gap search moves whole rays, which
+    changes no wall, and checks the walls of the hand it makes once."""
     fingers = {name: build_finger(spec, f) for name, f in spec.fingers.items()}
     thumb = build_thumb(spec)
-    for ray in (*fingers.values(), thumb):
-        for part in (*ray.parts.values(), ray.seat):
-            check_part(spec, part)
-    check_part(spec, thumb.guide)
+    if walls:
+        for ray in (*fingers.values(), thumb):
+            for part in (*ray.parts.values(), ray.seat):
+                check_part(spec, part)
+        check_part(spec, thumb.guide)
     carpal = build_carpal([(name, f.seat_frame, f.seat) for name, f in fingers.items()]
                           + [("thumb", thumb.seat_frame, thumb.seat), ("thenar", thumb.guide_frame, thumb.guide)])
-    check_seats_apart(spec, carpal)
+    if walls:
+        check_seats_apart(spec, carpal)
     skeleton = Skeleton(spec, fingers, thumb, carpal)
     return mirror_skeleton(skeleton) if spec.side == "left" else skeleton
 

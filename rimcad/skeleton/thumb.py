@@ -13,6 +13,7 @@ the carpal block round the bearing's seat.
 from __future__ import annotations
 
 import math
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -307,7 +308,7 @@ class _ThumbLayout(_Layout):
         if seg != "metacarpal":
             return part
         # The rotation stop's pin, on an arm from the dorsal face.
-        return PartGeometry(**{**part.__dict__, "lugs": (self.stop.arm, self.stop.pin)})
+        return dataclasses.replace(part, lugs=(self.stop.arm, self.stop.pin))
 
     def features_proximal(self, part):
         n = self.spec.nitinol
@@ -389,8 +390,7 @@ class _ThumbLayout(_Layout):
         # The stop's slot, moved from the base frame to the guide's (its back face at x = 0).
         s = self.stop.slot
         shift = length - self.f.cmc.bearing_width_mm / 2
-        slot = ArcSlot(s.name, s.x0_mm + shift, s.x1_mm + shift, s.inner_radius_mm, s.outer_radius_mm,
-                       s.angle0_deg, s.angle1_deg)
+        slot = dataclasses.replace(s, x0_mm=s.x0_mm + shift, x1_mm=s.x1_mm + shift)
         arc = np.radians(np.linspace(s.angle0_deg, s.angle1_deg, 181))
         rim = (s.outer_radius_mm + self.wall) * np.column_stack([np.cos(arc), np.sin(arc)])
         height = 2 * max(max(abs(y) for y, _ in GUIDE_EXITS_MM.values()) + reach, float(np.abs(rim[:, 0]).max()))
