@@ -113,24 +113,28 @@ def hand_pictures(skeleton: Skeleton, meshes: Meshes) -> list[Picture]:
     return out
 
 
-def _finger_envelope(f, steps: int) -> tuple[np.ndarray, list[tuple[float, float]]]:
-    """The fingertip's path round the edge of its (MCP, PIP) range, DIP following: MCP flexes
-    with PIP straight, then PIP flexes, MCP comes back, PIP comes back. In the hand frame."""
-    (m0, m1), (p0, p1) = (np.radians(f.rom_deg["mcp"]), np.radians(f.rom_deg["pip"]))
+def _range_edge(a_rad, b_rad, steps: int) -> list[tuple[float, float]]:
+    """The edge of a two-joint range, walked round: the first joint flexes with the second
+    straight, then the second flexes, the first comes back, the second comes back."""
+    (a0, a1), (b0, b1) = a_rad, b_rad
     s = np.linspace(0.0, 1.0, steps)
-    poses = ([(m0 + (m1 - m0) * t, p0) for t in s] + [(m1, p0 + (p1 - p0) * t) for t in s]
-             + [(m1 - (m1 - m0) * t, p1) for t in s] + [(m0, p1 - (p1 - p0) * t) for t in s])
-    return f.in_hand(np.array([f.tip(m, p) for m, p in poses])), [(m0, p0), (m1, p1)]
+    return ([(a0 + (a1 - a0) * t, b0) for t in s] + [(a1, b0 + (b1 - b0) * t) for t in s]
+            + [(a1 - (a1 - a0) * t, b1) for t in s] + [(a0, b1 - (b1 - b0) * t) for t in s])
+
+
+def _finger_envelope(f, steps: int) -> tuple[np.ndarray, list[tuple[float, float]]]:
+    """The fingertip's path round the edge of its (MCP, PIP) range, DIP following. In the hand frame."""
+    mcp, pip = np.radians(f.rom_deg["mcp"]), np.radians(f.rom_deg["pip"])
+    poses = _range_edge(mcp, pip, steps)
+    return f.in_hand(np.array([f.tip(m, p) for m, p in poses])), [(mcp[0], pip[0]), (mcp[1], pip[1])]
 
 
 def _thumb_envelope(t, steps: int) -> tuple[np.ndarray, list]:
     """The thumb's tip round the edge of its (MCP, IP) range, the ball joint neutral."""
-    (m0, m1), (i0, i1) = np.radians(t.rom_deg["mcp"]), np.radians(t.rom_deg["ip"])
-    s = np.linspace(0.0, 1.0, steps)
+    mcp, ip = np.radians(t.rom_deg["mcp"]), np.radians(t.rom_deg["ip"])
     zero = (0.0, 0.0, 0.0)
-    poses = ([(m0 + (m1 - m0) * u, i0) for u in s] + [(m1, i0 + (i1 - i0) * u) for u in s]
-             + [(m1 - (m1 - m0) * u, i1) for u in s] + [(m0, i1 - (i1 - i0) * u) for u in s])
-    return t.in_hand(np.array([t.tip(zero, m, i) for m, i in poses])), [(m0, i0), (m1, i1)]
+    poses = _range_edge(mcp, ip, steps)
+    return t.in_hand(np.array([t.tip(zero, m, i) for m, i in poses])), [(mcp[0], ip[0]), (mcp[1], ip[1])]
 
 
 def rom_pictures(skeleton: Skeleton, meshes: Meshes) -> list[Picture]:
