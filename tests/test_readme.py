@@ -21,7 +21,7 @@ def _blocks(lang: str) -> list[str]:
 def test_quick_start_commands_are_the_ones_ci_runs():
     commands = [b.strip() for b in _blocks("sh")[:2]]
     build_cmd, test_cmd = commands
-    assert build_cmd == "python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/rimcad build"
+    assert build_cmd == "python3 -m venv .venv && .venv/bin/pip install -c constraints.txt . && .venv/bin/rimcad build"
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     assert test_cmd in ci  # CI runs the README's test command word for word
 

@@ -1,6 +1,7 @@
 """The build report: what report.html shows, what it refers to, and that it loads in a real
-browser (headless Chromium, Debian's package, which .ci/run installs) with every picture and
-the 3D view drawn and no script error."""
+browser (headless Chromium, Debian's package, which `bash .ci/tools` installs and CI runs; the
+browser tests skip, naming that script, where it is missing) with every picture and the 3D view
+drawn and no script error."""
 
 from __future__ import annotations
 
@@ -14,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
+from outside import need
 from rimcad.reporting.artifact import REPORT_FILE, read_sim_results, referenced_files, report_key, write_sim_results
 
-CHROMIUM = Path("/usr/bin/chromium")
 # Headless, offline and quiet (no first-run, sync, updates or background requests); WebGL on
 # SwiftShader, the CPU rasteriser, since --disable-gpu leaves no other.
 CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -29,10 +30,9 @@ VIRTUAL_TIME_MS = 30000
 def open_in_chromium(page: Path) -> dict[str, str]:
     """Load the page and return what it recorded: the body's and the canvas's data-*
     attributes and the page's recorded script errors (key ``errors``)."""
-    if not CHROMIUM.is_file():
-        pytest.fail(f"{CHROMIUM} is missing: apt-get install -y chromium (.ci/run does)")
+    chromium = need("chromium")
     with tempfile.TemporaryDirectory(prefix="rimcad-chromium-") as profile:
-        proc = subprocess.run([str(CHROMIUM), *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+        proc = subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
                                f"--virtual-time-budget={VIRTUAL_TIME_MS}", "--dump-dom", page.resolve().as_uri()],
                               capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0, proc.stderr[-2000:]

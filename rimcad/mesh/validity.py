@@ -27,8 +27,27 @@ def load_stl(path) -> trimesh.Trimesh:
 
 
 def to_manifold(mesh: trimesh.Trimesh) -> manifold3d.Manifold:
-    return manifold3d.Manifold(manifold3d.Mesh(vert_properties=np.asarray(mesh.vertices, dtype=np.float32),
-                                               tri_verts=np.asarray(mesh.faces, dtype=np.uint32)))
+    """The mesh as a Manifold. Raises ValueError naming manifold3d's reason when it refuses the
+    mesh (manifold3d 4 raises on a mesh that is not manifold; earlier releases return a status)."""
+    try:
+        solid = manifold3d.Manifold(manifold3d.Mesh(vert_properties=np.asarray(mesh.vertices, dtype=np.float32),
+                                                    tri_verts=np.asarray(mesh.faces, dtype=np.uint32)))
+    except manifold3d.ManifoldError as exc:
+        raise ValueError(str(exc)) from None
+    if solid.status() != manifold3d.Error.NoError:
+        raise ValueError(str(solid.status()).split(".")[-1])
+    return solid
+
+
+def manifold_status(mesh: trimesh.Trimesh) -> str | None:
+    """None when manifold3d accepts the mesh, else its reason."""
+    if not len(mesh.faces):
+        return "empty"
+    try:
+        to_manifold(mesh)
+    except ValueError as exc:
+        return str(exc)
+    return None
 
 
 def check_mesh(name: str, mesh: trimesh.Trimesh, expected_volume_mm3: float | None) -> list[Finding]:
@@ -42,7 +61,6 @@ def check_mesh(name: str, mesh: trimesh.Trimesh, expected_volume_mm3: float | No
         err = abs(volume - expected_volume_mm3) / expected_volume_mm3
         out.append(Finding(name, "volume matches manifest", err <= VOLUME_TOLERANCE,
                            f"{volume:.1f} vs {expected_volume_mm3:.1f} mm³ ({err:.2%}, limit {VOLUME_TOLERANCE:.0%})"))
-    status = to_manifold(mesh).status() if len(mesh.faces) else "empty"
-    ok = status == manifold3d.Error.NoError
-    out.append(Finding(name, "manifold3d accepts", ok, str(status).split(".")[-1]))
+    refused = manifold_status(mesh)
+    out.append(Finding(name, "manifold3d accepts", refused is None, refused or "NoError"))
     return out

@@ -33,7 +33,10 @@ def from_arrays(vertices: np.ndarray, faces: np.ndarray) -> manifold3d.Manifold:
     """A closed triangle mesh as a Manifold, its faces turned outward if they came inward."""
     mesh = manifold3d.Mesh(vert_properties=np.asarray(vertices, dtype=np.float32),
                            tri_verts=np.asarray(faces, dtype=np.uint32))
-    solid = manifold3d.Manifold(mesh)
+    try:  # manifold3d 4 raises on a mesh that is not manifold; earlier releases return a status
+        solid = manifold3d.Manifold(mesh)
+    except manifold3d.ManifoldError as exc:
+        raise RuntimeError(f"mesh not closed: {exc}") from None
     if solid.status() != manifold3d.Error.NoError:
         raise RuntimeError(f"mesh not closed: {solid.status()}")
     if solid.volume() < 0 or _signed_volume(vertices, faces) < 0:
