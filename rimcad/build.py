@@ -305,15 +305,23 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             "triangles": res["triangles"] if res else old["triangles"],
             "cache_key": key,
         })
-    # The GLB for viewers comes from the part meshes just written (no CAD kernel, cheap).
-    if assembly_todo or _sha256(out_dir / assembly_files["glb"]) != (old_assembly or {}).get("sha256", {}).get("glb"):
-        from rimcad.mesh.assembly import glb_bytes  # trimesh: only when the GLB is made
+    # The GLB for viewers comes from the part and skin meshes just written (no CAD kernel,
+    # cheap). Its key is its own, not the STEP's: a skin, where it sits or the GLB's code changes
+    # the GLB alone.
+    skin_entries = [a for a in cast_artifacts if a["kind"] == "skin"]
+    glb_key = hashlib.sha256(canonical_json({
+        "pieces": [[a["name"], a["material"], a["sha256"]["stl"], a.get("frame")] for a in artifacts + skin_entries],
+        "assembly": assembly_key, "code": package_digest("rimcad.mesh.assembly", "rimcad.mesh.gltf")}).encode()).hexdigest()
+    old_glb = old_assembly or {}
+    if not (old_glb.get("glb_cache_key") == glb_key
+            and _sha256(out_dir / assembly_files["glb"]) == old_glb.get("sha256", {}).get("glb")):
+        from rimcad.mesh.assembly import assembly_glb  # trimesh: only when the GLB is made
 
-        stl = {a["name"]: out_dir / a["files"]["stl"] for a in artifacts}
-        write_bytes(out_dir / assembly_files["glb"], glb_bytes(skeleton, stl))
+        write_bytes(out_dir / assembly_files["glb"], assembly_glb(skeleton, artifacts + skin_entries, out_dir))
     artifacts.append({"name": assembly_name, "kind": "assembly", "files": assembly_files,
                       "sha256": {fmt: _sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
-                      "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key})
+                      "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key,
+                      "skins": [a["name"] for a in skin_entries], "glb_cache_key": glb_key})
     artifacts += cast_artifacts
     artifacts.append(write_plates(plates, out_dir, spec.name, spec.bed_mm))
     skins = [a for a in artifacts if a["kind"] == "skin"]

@@ -67,7 +67,7 @@ def check_build(folder: Path) -> Report:
             meshes[name] = solid
             report.findings += _features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
     for entry in (a for a in artifacts if a.get("kind") == "assembly"):
-        report.findings += _assembly(folder, entry, set(expected))
+        report.findings += _assembly(folder, entry, skeleton, artifacts)
     boms = [a for a in artifacts if a.get("kind") == "bom"]
     add(Finding("manifest", "bill of materials listed", len(boms) == 1, f"{len(boms)} bom entries, 1 expected"))
     for entry in boms:
@@ -147,9 +147,10 @@ def check_files(folder: Path, name: str, entry: dict):
     return out + found, to_manifold(mesh) if sound else None
 
 
-def _assembly(folder: Path, entry: dict, parts: set[str]) -> list[Finding]:
-    """The GLB loads and holds one named node per part."""
-    import trimesh
+def _assembly(folder: Path, entry: dict, skeleton, artifacts: list[dict]) -> list[Finding]:
+    """The files match the manifest; the GLB holds every part and skin, named, with its
+    material, in place (rimcad.mesh.assembly.check_glb); the STEP names every part."""
+    from rimcad.mesh.assembly import check_glb
 
     out = []
     for fmt, rel in entry["files"].items():
@@ -158,10 +159,8 @@ def _assembly(folder: Path, entry: dict, parts: set[str]) -> list[Finding]:
         out.append(Finding(entry["name"], f"{fmt} file unchanged", same, f"{rel} matches the manifest's sha256"))
     path = folder / entry["files"]["glb"]
     if path.is_file():
-        scene = trimesh.load(path, file_type="glb", force="scene")
-        nodes = set(scene.graph.nodes_geometry)
-        out.append(Finding(entry["name"], "glb has every part", nodes == parts,
-                           f"{len(nodes)} nodes for {len(parts)} parts"))
+        out += check_glb(entry["name"], path.read_bytes(), skeleton, artifacts)
+    parts = {p.name for p in skeleton.parts()}
     step = folder / entry["files"].get("step", "")
     if step.is_file():
         text = step.read_text(encoding="utf-8", errors="replace")

@@ -167,7 +167,7 @@ def test_the_assembly_places_every_part_named(built):
             assert f"PRODUCT('{a['name']}'" in step
     assert "2000-01-01T00:00:00" in step  # the fixed stamp: two builds give the same bytes
     scene = trimesh.load(built.out_dir / entry["files"]["glb"], file_type="glb", force="scene")
-    assert set(scene.graph.nodes_geometry) == {a["name"] for a in built.manifest["artifacts"] if a["kind"] == "part"}
+    assert set(scene.graph.nodes_geometry) == {a["name"] for a in built.manifest["artifacts"] if a["kind"] in ("part", "skin")}
     # Metres, as glTF expects: the neutral hand is about 0.2 m long.
     assert 0.15 < scene.extents.max() < 0.3
 

@@ -26,7 +26,12 @@
 
   // Flat shading: every triangle gets its own three vertices and its face normal.
   var n = triangles.length;
-  var vertex = new Float32Array(n * 9);  // x y z, nx ny nz, r g b
+  var STRIDE = 10;  // x y z, nx ny nz, r g b a
+  var vertex = new Float32Array(n * STRIDE);
+  // The page lists the opaque parts first, then the translucent skins: drawn in that order,
+  // the skins blend over the skeleton behind them.
+  var opaque = 0;
+  parts.forEach(function (part) { if (part.alpha >= 1) { opaque = Math.max(opaque, part.first + part.count); } });
   var lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
   parts.forEach(function (part) {
     for (var t = part.first; t < part.first + part.count; t += 3) {
@@ -36,7 +41,7 @@
       var nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
       var len = Math.sqrt(nx * nx + ny * ny + nz * nz) || 1;
       [a, b, c].forEach(function (p, k) {
-        var o = (t + k) * 9;
+        var o = (t + k) * STRIDE;
         for (var d = 0; d < 3; d++) {
           vertex[o + d] = positions[p + d];
           lo[d] = Math.min(lo[d], positions[p + d]);
@@ -44,6 +49,7 @@
         }
         vertex[o + 3] = nx / len; vertex[o + 4] = ny / len; vertex[o + 5] = nz / len;
         vertex[o + 6] = part.colour[0] / 255; vertex[o + 7] = part.colour[1] / 255; vertex[o + 8] = part.colour[2] / 255;
+        vertex[o + 9] = part.alpha;
       });
     }
   });
@@ -59,25 +65,25 @@
   }
   var program = gl.createProgram();
   gl.attachShader(program, shader(gl.VERTEX_SHADER,
-    "attribute vec3 position; attribute vec3 normal; attribute vec3 colour;" +
-    "uniform mat4 view; uniform mat4 projection; varying vec3 v_normal; varying vec3 v_colour;" +
+    "attribute vec3 position; attribute vec3 normal; attribute vec4 colour;" +
+    "uniform mat4 view; uniform mat4 projection; varying vec3 v_normal; varying vec4 v_colour;" +
     "void main() { v_normal = (view * vec4(normal, 0.0)).xyz; v_colour = colour;" +
     "  gl_Position = projection * view * vec4(position, 1.0); }"));
   gl.attachShader(program, shader(gl.FRAGMENT_SHADER,
-    "precision mediump float; varying vec3 v_normal; varying vec3 v_colour;" +
+    "precision mediump float; varying vec3 v_normal; varying vec4 v_colour;" +
     "void main() { vec3 light = normalize(vec3(-0.35, 0.55, 0.76));" +
     "  float lit = 0.38 + 0.62 * abs(dot(normalize(v_normal), light));" +
-    "  gl_FragColor = vec4(v_colour * lit, 1.0); }"));
+    "  gl_FragColor = vec4(v_colour.rgb * lit, v_colour.a); }"));
   gl.linkProgram(program);
   if (!gl.getProgramParameter(program, gl.LINK_STATUS)) { fail("link: " + gl.getProgramInfoLog(program)); }
   gl.useProgram(program);
   var buffer = gl.createBuffer();
   gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
   gl.bufferData(gl.ARRAY_BUFFER, vertex, gl.STATIC_DRAW);
-  [["position", 0], ["normal", 3], ["colour", 6]].forEach(function (a) {
+  [["position", 0, 3], ["normal", 3, 3], ["colour", 6, 4]].forEach(function (a) {
     var loc = gl.getAttribLocation(program, a[0]);
     gl.enableVertexAttribArray(loc);
-    gl.vertexAttribPointer(loc, 3, gl.FLOAT, false, 36, a[1] * 4);
+    gl.vertexAttribPointer(loc, a[2], gl.FLOAT, false, STRIDE * 4, a[1] * 4);
   });
   var uView = gl.getUniformLocation(program, "view");
   var uProjection = gl.getUniformLocation(program, "projection");
@@ -115,7 +121,21 @@
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     gl.uniformMatrix4fv(uView, false, m[0]);
     gl.uniformMatrix4fv(uProjection, false, m[1]);
-    gl.drawArrays(gl.TRIANGLES, 0, n);
+    gl.disable(gl.BLEND);
+    gl.disable(gl.CULL_FACE);
+    gl.depthMask(true);
+    gl.drawArrays(gl.TRIANGLES, 0, opaque);
+    if (n > opaque) {
+      // The skins: blended, tested against the skeleton's depth but not writing their own,
+      // and only their outer faces (closed, outward-wound meshes), so one layer tints.
+      gl.enable(gl.BLEND);
+      gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+      gl.enable(gl.CULL_FACE);
+      gl.cullFace(gl.BACK);
+      gl.depthMask(false);
+      gl.drawArrays(gl.TRIANGLES, opaque, n - opaque);
+      gl.depthMask(true);
+    }
   }
   draw();
   gl.finish();
