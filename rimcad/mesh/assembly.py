@@ -76,7 +76,7 @@ def check_glb(name: str, data: bytes, skeleton: Skeleton, artifacts: list[dict])
     """The GLB's structure, read back without a viewer: one node per part and per skin of the
     manifest, each with the manifest's triangle count, a material named after the manifest's
     (the skins' translucent, the parts' opaque), placed where the skeleton or the skin's frame
-    puts it (1 µm, 1e-6 of a turn)."""
+    puts it (to 1 µm, and 1e-6 in each entry of the rotation)."""
     try:
         nodes = read_nodes(data)
     except GltfError as exc:
