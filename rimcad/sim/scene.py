@@ -10,12 +10,18 @@ in the hand file, because their qpos holds the free objects too.
   the simulation starts; the 65 mm × 120 mm cylinder and the 70 mm ball stand on the floor behind
   the wrist, out of reach of the fixed hand (and the can with them in the keyframes that do not
   hold it).
-- **Keyframes**: ``neutral`` (every joint 0); ``functional`` (Hume et al.'s functional MCP and
-  PIP angles on every finger, the pose Tables 3–4's bend radii belong to); ``pinch`` (the thumb's
-  and the index's pads meeting, solved on the skeleton's own chains, :func:`pinch_pose`);
-  ``power_grip`` (the can held: the state at the end of the power-grip simulation of
-  :mod:`rimcad.sim.grip`, run when the model is written). Every helper and every DIP is set from
-  its named joint through the model's own equalities.
+- **Keyframes**, each with the tendon tensions (``ctrl``) that hold it: ``neutral`` (every
+  joint 0, the wires straight); ``functional`` (Hume et al.'s functional MCP and PIP angles on
+  every finger, the pose Tables 3–4's bend radii belong to); ``pinch`` (the thumb's and the
+  index's pads meeting, solved on the skeleton's own chains, :func:`pinch_pose`); these three are
+  the poses nearest those aims that the tendons hold in balance against the springs and gravity,
+  solved with their tensions by rimcad.sim.hold (the thumb under gravity cannot stay at 0 with
+  tendons that only pull, and the flexion tendon that holds a PIP at 60° flexes its MCP past
+  61°), then settled for :data:`SETTLE_S` on the simulation (the pinch's pads then rest on each
+  other's skin). ``power_grip``: the can held, the state at the end of the power-grip simulation
+  of :mod:`rimcad.sim.grip` (run when the model is written) at the grip's tensions, settled the
+  same way. Every object stands parked except the can in power_grip. Every helper and every DIP
+  is set from its named joint through the model's own equalities.
 """
 
 from __future__ import annotations
@@ -74,17 +80,22 @@ CAN_ALONG_METACARPAL = 0.8
 # pictures of the hand, rimcad.sim.render).
 PARK_GAP_MM = 150.0
 # Design choice: the pinch solution keeps the joints near neutral (a small weight on each angle),
-# so of the poses where the pads meet it takes the least flexed; its pads' gap must close to this.
+# so of the poses where the pads meet it takes the least flexed (the keyframe's solve, nearest
+# that pose, the same weight).
 PINCH_REGULARISATION = 1e-3
-PINCH_GAP_TOLERANCE_MM = 0.5
 # The solver stops after this many evaluations (the pads then meet to micrometres; the least
 # flexed pose lies along a flat valley it would follow for thousands more), so the pose is the
 # same on every run.
 PINCH_EVALUATIONS = 100
 KEYS = ("neutral", "functional", "pinch", "power_grip")
-# Keyframe values are rounded to this many decimals (rad, m): the text must not hang on the last
-# bits of a simulation.
+# Keyframe values are rounded to this many decimals (rad, m, N): the text must not hang on the
+# last bits of a simulation.
 KEY_DECIMALS = 6
+# Each solved key is settled on the real simulation for this long under its tensions before it
+# is written (rimcad.sim.hold.settle): the contacts the static balance leaves out (the objects on
+# the floor, a finger resting on its neighbour, the can in the grip) come to rest. Numerical
+# setting: the slowest joint mode decays in about 0.15 s (rimcad.sim.checks.HOLD_SECONDS).
+SETTLE_S = 1.0
 
 
 def _world(points_mm) -> np.ndarray:
@@ -129,7 +140,16 @@ def _objects_xml(world: ET.Element, placements: dict[str, np.ndarray]) -> None:
                  mass=_fmt(o.mass_kg), friction=_vec((OBJECT_FRICTION, 0.005, 0.0001)), rgba="0.7 0.72 0.75 1")
 
 
-def _scene_xml(spec, skeleton, placements, keys: dict[str, np.ndarray] | None, floor_z_m: float) -> str:
+@dataclass(frozen=True)
+class Key:
+    """A keyframe: its state and the tendon tensions (N) that hold it."""
+
+    qpos: np.ndarray
+    ctrl: np.ndarray
+    solved: object = None  # the static solve it came from (rimcad.sim.hold.Hold), if any
+
+
+def _scene_xml(spec, skeleton, placements, keys: dict[str, Key] | None, floor_z_m: float) -> str:
     pts = _world(_hand_points(skeleton))
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     centre = (lo + hi) / 2
@@ -157,7 +177,8 @@ def _scene_xml(spec, skeleton, placements, keys: dict[str, np.ndarray] | None, f
     if keys:
         key = _sub(root, "keyframe")
         for name in KEYS:
-            _sub(key, "key", name=name, qpos=_vec(np.round(keys[name], KEY_DECIMALS)))
+            _sub(key, "key", name=name, qpos=_vec(np.round(keys[name].qpos, KEY_DECIMALS)),
+                 ctrl=_vec(np.round(keys[name].ctrl, KEY_DECIMALS)))
     ET.indent(root, space="  ")
     return ET.tostring(root, encoding="unicode") + "\n"
 
@@ -271,12 +292,12 @@ def pinch_pose(skeleton) -> tuple[dict[str, float], float]:
     return dict(zip(names, map(float, q))), gap(q)
 
 
-def scene(build, hand_xml_abs: str) -> tuple[str, dict[str, np.ndarray]]:
-    """The scene's text and its keyframes' qpos; ``hand_xml_abs`` is the hand's text with an
+def scene(build, hand_xml_abs: str) -> tuple[str, dict[str, Key]]:
+    """The scene's text and its keyframes; ``hand_xml_abs`` is the hand's text with an
     absolute meshdir (compiled in memory to place the can and to simulate the grip)."""
     import mujoco
 
-    from rimcad.sim import grip, state
+    from rimcad.sim import grip, hold, state
 
     spec, skeleton = build.spec, build.skeleton
     side = spec.side
@@ -284,23 +305,38 @@ def scene(build, hand_xml_abs: str) -> tuple[str, dict[str, np.ndarray]]:
     placements = _placements(skeleton, _rest_can(spec, skeleton, hand_xml_abs, floor_z), floor_z)
     model = compile_text(hand_xml_abs, _scene_xml(spec, skeleton, placements, None, floor_z / 1e3))
     data = mujoco.MjData(model)
-    keys = {"neutral": model.qpos0.copy()}
-    # In the poses that do not hold it, the can stands parked with the others, out of the way.
+    # In the poses that do not hold it, the can stands parked with the others, out of the way:
+    # laid in the palm of the hand at rest it rolls off (the palm is not flat; it went 119 mm,
+    # onto the fingertips and beyond).
     adr = model.jnt_qposadr[model.body(CAN).jntadr[0]]
     aside = model.qpos0.copy()
     aside[adr:adr + 7] = _parked(skeleton, floor_z)[CAN]
+    rest = {model.joint(j).name: 0.0 for j in hold.named_joints(model)}  # the wires straight
+    passive = {scheme.joint_name(side, f.name, "cmc") for f in skeleton.fingers.values() if f.cmc_rom_deg is not None}
     functional = {scheme.joint_name(side, f, j): math.radians(nitinol.FUNCTIONAL_ANGLE_DEG[j])
                   for f in skeleton.fingers for j in ("mcp", "pip")}
-    state.set_pose(model, data, functional, aside)
-    keys["functional"] = data.qpos.copy()
-    pinch, _ = pinch_pose(skeleton)
-    state.set_pose(model, data, pinch, aside)
-    keys["pinch"] = data.qpos.copy()
-    # The simulated grip, its helpers and DIPs put back on their equalities (they slip by a few
-    # hundredths of a degree under load): the named joints and the can as simulated.
-    held = grip.power_grip(model, spec, hold_gravity=None).qpos  # as the scene stands: palm-up
-    named = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
-             and j not in set(state.ties(model).dependent)]
-    state.set_pose(model, data, {model.joint(j).name: float(held[model.jnt_qposadr[j]]) for j in named}, held)
-    keys["power_grip"] = data.qpos.copy()
+    tips = [model.site(f"{scheme.prefix(side)}_{r}_tip").id for r in (scheme.THUMB, "index")]
+    pad = pinch_pad_mm(skeleton)
+
+    def pads_apart_mm(m, d):
+        return np.linalg.norm(d.site_xpos[tips[0]] - d.site_xpos[tips[1]]) * 1e3 - pad
+
+    # (aim, its weight per rad, the pads' gap or nothing). The pinch: the pads meeting, nearest
+    # the skeleton's pinch (pinch_pose), as that one is nearest neutral.
+    aims = {"neutral": (rest, 1.0, None), "functional": ({**rest, **functional}, 1.0, None),
+            "pinch": ({**rest, **pinch_pose(skeleton)[0]}, PINCH_REGULARISATION, pads_apart_mm)}
+    keys = {}
+    for name, (aim, weight, extra) in aims.items():
+        # The rolling CMC 4 and 5 have no aim: nothing drives them but the tendons that cross
+        # them (Table 7, "passively deformed"), so they go where the balance puts them.
+        held = hold.hold_pose(model, aside, {n: v for n, v in aim.items() if n not in passive}, weight, extra)
+        state.set_pose(model, data, held.named_rad, aside)
+        keys[name] = Key(hold.settle(model, data.qpos, held.ctrl, SETTLE_S), held.ctrl, held)
+    # The simulated grip, at the grip's own tensions (the paper's 200 mA on every grip tendon):
+    # the can's weight is carried by contacts, a balance the static solve does not see, so the
+    # pose is where the grip came to rest, settled again from rest on its equalities.
+    ctrl = np.zeros(model.nu)
+    ctrl[grip.grip_actuators(model, side)] = grip.grip_force_n(spec)
+    gripped = grip.power_grip(model, spec, hold_gravity=None).qpos  # as the scene stands: palm-up
+    keys["power_grip"] = Key(hold.settle(model, gripped, ctrl, SETTLE_S), ctrl, None)
     return _scene_xml(spec, skeleton, placements, keys, floor_z / 1e3), keys
