@@ -6,6 +6,9 @@ the parameters require, and says in its detail what it measured:
 1. the model compiles (the scene and the hand file on its own), is the one this build's
    parameters make, and weighs what the manifest says (each part, and the hand = parts + skins);
    1 s of random controls inside ctrlrange raises no MuJoCo warning and leaves a finite state;
+   MuJoCo Menagerie's model test (rimcad.sim.model_test): 1 s of Halton noise on every actuator
+   in each file raises no warning, and every keyframe, reset to its qpos and its ctrl, holds
+   for 1 s (each joint within 1°, each object within 2 mm);
 2. the fingertip sites follow the skeleton's forward kinematics within :data:`FK_TOLERANCE_MM`
    over a grid of poses;
 3. one tendon pulled alone at the actuator's full force moves what it should (flexion: PIP and
@@ -30,8 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+from rimcad.mechanics import nitinol
 from rimcad.mesh.validity import Finding
-from rimcad.sim import grip, scheme, state
+from rimcad.sim import grip, model_test, scheme, state
 from rimcad.sim.mjcf import (
     HAND_FILE,
     HAND_FRICTION,
@@ -43,7 +47,7 @@ from rimcad.sim.mjcf import (
     skin_layout,
     tendon_routes,
 )
-from rimcad.sim.scene import OBJECTS, PINCH_GAP_TOLERANCE_MM, pinch_pad_mm, rest_on_hand
+from rimcad.sim.scene import OBJECTS, pinch_pad_mm, rest_on_hand
 from rimcad.sim.state import equality_residuals_rad, joint_direction, set_pose
 from rimcad.units import M_PER_MM
 
@@ -643,7 +647,8 @@ def check_palm_compression(model, build: BuildFolder) -> list[Finding]:
 
 def check_keyframes(model, build: BuildFolder) -> list[Finding]:
     """Every keyframe keeps the equalities; neutral leaves the objects clear of the hand; pinch
-    brings the thumb's and the index's pads together; power_grip has the can in the hand."""
+    brings the thumb's and the index's pads together; power_grip has the can in the hand; and
+    how far functional is from Hume's angles (its nearest pose the tendons hold)."""
     mj = _mujoco()
     data = mj.MjData(model)
     side = build.spec.side
@@ -661,11 +666,27 @@ def check_keyframes(model, build: BuildFolder) -> list[Finding]:
         if name == "neutral":
             ok &= not touching
             notes.append(f"neutral: objects touch {len(touching)} hand bodies")
+        elif name == "functional":
+            # The nearest pose the tendons hold (rimcad.sim.hold): the flexion tendon that holds
+            # the PIP flexes the MCP too, so Hume's pair itself is out of reach. A measurement.
+            off = {f"{f} {j.upper()}": math.degrees(data.qpos[model.joint(scheme.joint_name(side, f, j)).qposadr[0]])
+                   - nitinol.FUNCTIONAL_ANGLE_DEG[j] for f in build.skeleton.fingers for j in ("mcp", "pip")}
+            worst_at = max(off, key=lambda k: abs(off[k]))
+            notes.append(f"functional: MCP and PIP from Hume's {nitinol.FUNCTIONAL_ANGLE_DEG['mcp']:g}° and "
+                         f"{nitinol.FUNCTIONAL_ANGLE_DEG['pip']:g}° by {min(off.values()):+.1f}° to "
+                         f"{max(off.values()):+.1f}° (most: {worst_at}), the nearest pose its tendons hold")
         elif name == "pinch":
+            # The pads meet through their skins: the skeleton's bare pads (pinch_pad_mm apart)
+            # would sink into the silicone, and the key is where the contact stops them.
             tips = [data.site_xpos[model.site(f"{pre}{r}_tip").id] for r in (scheme.THUMB, "index")]
-            gap = float(np.linalg.norm(tips[0] - tips[1])) / M_PER_MM - pinch_pad_mm(build.skeleton)
-            ok &= abs(gap) <= PINCH_GAP_TOLERANCE_MM
-            notes.append(f"pinch: pads {gap:+.3f} mm apart (limit ±{PINCH_GAP_TOLERANCE_MM:g})")
+            apart = float(np.linalg.norm(tips[0] - tips[1])) / M_PER_MM
+            distal = {model.body(scheme.body_name(side, r, "distal")).id for r in (scheme.THUMB, "index")}
+            pressed = sum(1 for c in data.contact[:data.ncon]
+                          if {int(model.geom_bodyid[c.geom1]), int(model.geom_bodyid[c.geom2])} == distal)
+            ok &= pressed > 0
+            notes.append(f"pinch: the thumb's and the index's distal phalanges touch at {pressed} contacts, "
+                         f"fingertip points {apart:.1f} mm apart (bare pads {pinch_pad_mm(build.skeleton):.1f} mm, "
+                         f"the rest is skin)")
         elif name == "power_grip":
             ok &= bool(touching)
             notes.append(f"power_grip: the can touches {len(touching)} hand bodies")
@@ -696,6 +717,7 @@ def run_checks(build_dir: Path) -> list[Finding]:
     # Random controls in the scene, the can in the palm to be struck; the hand's own checks on
     # the hand file alone, so no object stands in a finger's way.
     findings += check_random_controls(scene)
+    findings += model_test.run(models)
     findings += check_fingertips(hand, build)
     pulls, _ = check_pulls(hand, build)
     findings += pulls
