@@ -7,6 +7,7 @@ of the model, that each check fails when what it guards is broken.
 
 from __future__ import annotations
 
+import copy
 import math
 import re
 import shutil
@@ -91,6 +92,9 @@ def test_every_check_of_the_list_was_run(findings):
         by.setdefault(f.check, []).append(f.artifact)
     assert sorted(by["compiles"]) == ["sim/rim_hand.xml", "sim/scene.xml"]
     assert sorted(by["matches the build"]) == ["sim/rim_hand.xml", "sim/scene.xml"]
+    assert sorted(by["Halton noise on every actuator: no warning"]) == ["sim/rim_hand.xml", "sim/scene.xml"]
+    for k in scene.KEYS:
+        assert by[f"keyframe {k} holds for 1 s"] == ["sim/scene.xml"], k
     for once in ("random controls: no warning, finite state", "part masses match the manifest",
                  "hand mass = parts + skins", "power grip holds the can palm-up and fingers down, slack tendons lose it",
                  "power grip holds from 200 mA to the servos' stall", "payload: the soft palm holds more than the can", "palm compression at 32 N is the paper's 18 mm",
@@ -260,24 +264,41 @@ def test_base_sites_and_tendon_sites_are_the_skeletons_numbers(model, build):
 
 
 def test_keyframes(model, build):
-    """neutral, functional, pinch, power_grip: every joint and object, the equalities holding."""
+    """neutral, functional, pinch, power_grip: every joint and object, the equalities holding,
+    each key's tensions inside ctrlrange."""
     assert [model.key(k).name for k in range(model.nkey)] == list(scene.KEYS)
     data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("neutral").id)
-    assert data.qpos == pytest.approx(model.qpos0, abs=10 ** -scene.KEY_DECIMALS)
-    hinges = [model.jnt_qposadr[j] for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
-    assert data.qpos[hinges] == pytest.approx(0.0)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("functional").id)
-    for f in FINGERS:
-        for j in ("mcp", "pip"):
-            assert data.qpos[model.joint(f"rh_{f}_{j}").qposadr[0]] == pytest.approx(
-                math.radians(nitinol.FUNCTIONAL_ANGLE_DEG[j]))
+
+    def angle(name):
+        return data.qpos[model.joint(name).qposadr[0]]
+
+    lo, hi = model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1]
     for k in scene.KEYS:
         mujoco.mj_resetDataKeyframe(model, data, model.key(k).id)
         assert max(abs(v) for v in state.equality_residuals_rad(model, data).values()) < 1e-5, k
-    # The grip key holds the can in the hand; the neutral one has it clear of the hand.
+        ctrl = model.key_ctrl[model.key(k).id]
+        assert (lo <= ctrl).all() and (ctrl <= hi).all(), k
+    # neutral: the fingers on their straight stops, the thumb sagging under its weight no more
+    # than a few degrees (its tendons only pull), the objects parked: none left to roll.
+    mujoco.mj_resetDataKeyframe(model, data, model.key("neutral").id)
+    for f in FINGERS:
+        for j in ("mcp", "pip", "dip"):
+            assert angle(f"rh_{f}_{j}") == pytest.approx(0.0, abs=math.radians(0.01))  # on its stop
+    assert max(abs(angle(f"rh_thumb_cmc_{a}")) for a in CMC_AXES) < math.radians(5)
+    assert model.key_ctrl[model.key("neutral").id].max() < 1.0
+    can = model.jnt_qposadr[model.body("can").jntadr[0]]
+    assert data.qpos[can + 2] < model.qpos0[can + 2] - 0.1  # on the floor, not in the palm
+    # functional: near Hume's angles (the nearest pose its tendons hold), flexion tendons pulling.
+    mujoco.mj_resetDataKeyframe(model, data, model.key("functional").id)
+    for f in FINGERS:
+        for j in ("mcp", "pip"):
+            assert angle(f"rh_{f}_{j}") == pytest.approx(math.radians(nitinol.FUNCTIONAL_ANGLE_DEG[j]),
+                                                         abs=math.radians(15))
+        assert model.key_ctrl[model.key("functional").id][model.actuator(f"rh_{f}_flexion").id] > 1.0
+    # power_grip: the grip's own tensions, the can in the hand.
     mujoco.mj_resetDataKeyframe(model, data, model.key("power_grip").id)
-    assert data.qpos[model.joint("rh_index_pip").qposadr[0]] > math.radians(20)
+    assert angle("rh_index_pip") > math.radians(20)
+    assert model.key_ctrl[model.key("power_grip").id] == pytest.approx(grip.grip_force_n(build.spec), rel=1e-6)
 
 
 def test_objects_are_the_papers_and_clear_of_the_hand(model):
@@ -562,3 +583,75 @@ def test_palm_compression_check_catches_a_stiff_little_cmc(build_dir, build, tmp
     m = damaged(build_dir, tmp_path, stiffen)
     (found,) = simchecks.check_palm_compression(m, build)
     assert not found.ok
+
+
+# -- the model test: keyframes that hold, noise, warnings ---------------------------------------
+
+def test_halton_is_the_radical_inverse_in_the_first_primes():
+    from rimcad.sim import model_test
+
+    pts = model_test.halton(5, 3)
+    assert pts == pytest.approx(np.array([[0, 0, 0], [1 / 2, 1 / 3, 1 / 5], [1 / 4, 2 / 3, 2 / 5],
+                                          [3 / 4, 1 / 9, 3 / 5], [1 / 8, 4 / 9, 4 / 5]]))
+
+
+def test_hold_check_catches_keys_without_their_tensions(model):
+    """The keyframes as they were written before they carried tensions (ctrl all zeros): under
+    the Nitinol returns every flexed key leaves its pose."""
+    from rimcad.sim import model_test
+
+    slack = copy.deepcopy(model)
+    slack.key_ctrl[:] = 0.0
+    found = {f.check: f for f in model_test.check_keys_hold(slack, SCENE_FILE)}
+    for k in ("functional", "pinch", "power_grip"):
+        f = found[f"keyframe {k} holds for 1 s"]
+        assert not f.ok, f.detail
+        assert float(re.search(r"largest joint move ([\d.]+)°", f.detail).group(1)) > 10 * model_test.HOLD_JOINT_DEG
+
+
+def test_hold_check_catches_a_can_that_cannot_rest_where_the_key_puts_it(model):
+    """neutral with the can laid in the palm (the model's initial state): it rolls off."""
+    from rimcad.sim import model_test
+
+    laid = copy.deepcopy(model)
+    k = laid.key("neutral").id
+    can = laid.jnt_qposadr[laid.body("can").jntadr[0]]
+    laid.key_qpos[k, can:can + 7] = laid.qpos0[can:can + 7]
+    h = model_test.hold_key(laid, k)
+    assert not h.ok and h.body == "can" and h.body_mm > model_test.HOLD_OBJECT_MM
+
+
+def test_noise_check_catches_an_unstable_model(hand):
+    """Steps five times the written one: the explicit joint damping goes unstable (its bound,
+    DAMPING_STABILITY) and MuJoCo warns."""
+    from rimcad.sim import model_test
+
+    unstable = copy.deepcopy(hand)
+    unstable.opt.timestep *= 5
+    (f,) = model_test.check_noise(unstable, HAND_FILE)
+    assert not f.ok and "BADQACC" in f.detail
+    (f,) = model_test.check_noise(hand, HAND_FILE)
+    assert f.ok, f.detail
+
+
+def test_solved_tensions_balance_the_pose(model):
+    """rimcad.sim.hold: at the solved pose the tendons, springs and gravity balance on every named
+    joint, and a pose the tendons cannot hold (the thumb straight under its weight) is moved to
+    the nearest one that they can."""
+    from rimcad.sim import hold
+
+    parked = model.key_qpos[model.key("neutral").id]  # every object out of the way
+    thumb = [f"rh_thumb_cmc_{a}" for a in CMC_AXES] + ["rh_thumb_mcp", "rh_thumb_ip"]
+    h = hold.hold_pose(model, parked, {"rh_index_mcp": math.radians(40), **dict.fromkeys(thumb, 0.0)})
+    assert h.imbalance_rad < 1e-5
+    assert h.off_target_rad["rh_index_mcp"] == pytest.approx(0.0, abs=math.radians(0.1))
+    assert h.ctrl[model.actuator("rh_index_lumbrical").id] > 0.5
+    assert max(abs(h.off_target_rad[n]) for n in thumb) > math.radians(1)  # sags, as far as it must
+    assert (h.ctrl >= model.actuator_ctrlrange[:, 0]).all() and (h.ctrl <= model.actuator_ctrlrange[:, 1]).all()
+    data = mujoco.MjData(model)
+    state.set_pose(model, data, h.named_rad, parked)
+    data.ctrl[:] = h.ctrl
+    start = data.qpos[model.joint("rh_index_mcp").qposadr[0]]
+    for _ in range(500):
+        mujoco.mj_step(model, data)
+    assert data.qpos[model.joint("rh_index_mcp").qposadr[0]] == pytest.approx(start, abs=math.radians(0.5))
