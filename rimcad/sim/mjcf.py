@@ -412,7 +412,7 @@ class HandModel:
     scene_xml: str
     hinges: dict[tuple[str, str], scheme.RollingHinges]
     named: dict[str, Named]
-    keys: dict[str, np.ndarray]  # keyframe qpos by name
+    keys: dict[str, "scene.Key"]  # keyframes by name: qpos and the tensions that hold it (rimcad.sim.scene)
 
 
 def _defaults(root: ET.Element, spec: HandSpec, named: dict[str, Named]) -> None:
