@@ -7,6 +7,7 @@ where the message must quote it, the value found.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Callable, NamedTuple
 
@@ -99,10 +100,40 @@ class BadInput(NamedTuple):
     make: Callable[[Path], Path]  # writes the bad input into a folder, returns the path to pass
     key: str | None  # key path the error must name; None: the file as a whole is at fault
     got: object = None  # value found; None: none quoted
+    says: tuple[str, ...] = ()  # further text the message must hold (a value shortened, both lines)
 
     def quoted(self) -> str:
         """How the message quotes the value: numbers as written (5, not 5.0), others by repr."""
         return f"{self.got:g}" if isinstance(self.got, float) else repr(self.got)
+
+
+def text_edit(edit: Callable[[str], str]) -> Callable[[Path], Path]:
+    """The default file's text with ``edit`` applied (for what a YAML tree cannot hold: a key
+    given twice, an alias, nesting too deep for the reader)."""
+    return raw_file_from(lambda: edit(DEFAULT_PARAMS.read_text(encoding="utf-8")).encode("utf-8"))
+
+
+def raw_file_from(content: Callable[[], bytes]) -> Callable[[Path], Path]:
+    return lambda folder: raw_file(content())(folder)
+
+
+# Another file's contents must never appear in a message about the user's file.
+SECRET = "root:x:0:0:SECRET-LINE:/root:/bin/bash"
+
+
+def user_file_on_foreign_base(content: str) -> Callable[[Path], Path]:
+    """A user file whose base is another file (a password file's line, not a parameter set)."""
+    def make(folder: Path) -> Path:
+        other = folder / "elsewhere" / "passwd"
+        other.parent.mkdir(parents=True, exist_ok=True)
+        other.write_text(content, encoding="utf-8")
+        return user_file({"hand_length_mm": 172, "hand_breadth_mm": 78}, base=str(other))(folder)
+    return make
+
+
+def _alias_bomb(levels: int = 9) -> str:
+    """Nine anchors, each a list of nine aliases of the one before: 9**9 values as written out."""
+    return "[" + ", ".join(f"&b{k} [{', '.join([f'*b{k - 1}'] * 9) if k else 'x'}]" for k in range(levels)) + "]"
 
 
 BAD_INPUTS: list[BadInput] = [
@@ -179,6 +210,43 @@ BAD_INPUTS: list[BadInput] = [
 ]
 
 BAD_INPUT_IDS = [case.id for case in BAD_INPUTS]
+
+# The YAML reader's bounds and values a file system or a float cannot hold (each of these
+# crashed, was taken silently or printed megabytes before).
+BAD_INPUTS[-5:-5] = [
+    BadInput("yaml-nested-5000-deep", text_edit(lambda t: t.replace("name: rim_hand", "name: " + "[" * 5000 + "]" * 5000, 1)),
+             None, says=("nested more than 32 levels deep",)),
+    BadInput("yaml-alias-bomb-as-name", text_edit(lambda t: t.replace("name: rim_hand", "name: " + _alias_bomb(), 1)),
+             None, says=("expands to more than 100,000 values",)),
+    BadInput("yaml-file-too-large", text_edit(lambda t: t + ("# padding\n" * 110_000)), None,
+             says=("larger than 1,000,000 bytes",)),
+    BadInput("yaml-duplicate-side", text_edit(lambda t: t.replace("side: right", "side: right\nside: left", 1)), None,
+             says=("key 'side' given twice", "line 6", "first on line 5")),
+    BadInput("yaml-duplicate-length", text_edit(lambda t: re.sub(r"(\n( +)proximal_length_mm: [\d.]+)",
+                                                                 r"\1\n\2proximal_length_mm: 45.0", t, count=1)),
+             None, says=("key 'proximal_length_mm' given twice",)),
+    BadInput("integer-400-digits", variant(set_key("fingers.ring.middle_length_mm", 10**400)),
+             "fingers.ring.middle_length_mm", says=("too large (got an integer of about 401 digits)",)),
+    BadInput("integer-5000-digits", text_edit(lambda t: re.sub(r"(middle_length_mm:) [\d.]+", r"\1 " + "9" * 5000, t,
+                                                               count=1)),
+             None, says=("an integer of 5,000 digits",)),
+    BadInput("bed-integer-400-digits", variant(set_key("print.bed_mm", [10**400, 220])), "print.bed_mm",
+             says=("an integer of about 401 digits",)),
+    BadInput("name-300-characters", variant(set_key("name", "h" * 300)), "name",
+             says=("longer than 64 characters", "'hhhhhhhhhh")),
+    BadInput("name-not-ascii", variant(set_key("name", "händ")), "name", "händ"),
+    BadInput("name-with-a-slash", variant(set_key("name", "../etc")), "name", "../etc"),
+    BadInput("user-name-300-characters", user_file({"hand_length_mm": 172, "hand_breadth_mm": 78}, name="u" * 300),
+             "name"),
+    BadInput("user-measurement-integer-400-digits", user_file({"hand_length_mm": 10**400, "hand_breadth_mm": 78}),
+             "measurements.hand_length_mm", says=("an integer of about 401 digits",)),
+    BadInput("user-base-a-password-file", user_file_on_foreign_base(SECRET + "\n"), "base",
+             says=("the base is not a valid parameter set", "elsewhere/passwd")),
+    BadInput("user-base-a-mapping-of-secrets", user_file_on_foreign_base(f"name: {{{SECRET}: 1}}\n"), "base",
+             says=("the base is not a valid parameter set",)),
+    BadInput("user-base-name-too-long", user_file({"hand_length_mm": 172, "hand_breadth_mm": 78}, base="b" * 5000),
+             "base"),
+]
 
 # The skins and their molds (rimcad.params.skin).
 BAD_INPUTS[-5:-5] = [

@@ -15,13 +15,16 @@ import pytest
 
 from bad_inputs import BAD_INPUT_IDS, BAD_INPUTS, DEFAULT_PARAMS, BadInput
 
+# Every message is bounded (rimcad.errors): a few lines of a terminal, whatever the input.
+MESSAGE_LIMIT = 1200
+
 # A guard against a hang, not a timing: what shows that validation stopped the build is that
 # nothing was written. The slowest refusal (a hand too short, found by searching the scaled
 # hands' limit) takes about 18 s alone, and the suite runs two workers on two cores.
 TIMEOUT_S = 180
 # Cases also run against an --out folder that does not exist yet: one per stage of validation.
 FRESH_OUT_CASES = ("unknown-key", "ratio-given-in-cm", "channel-leaves-thin-wall", "malformed-yaml",
-                   "missing-file")
+                   "missing-file", "name-300-characters")
 SENTINEL_MANIFEST = b'{"hand": "rim_hand", "sentinel": "from an earlier build"}\n'
 OLD_MTIME_NS = 1_600_000_000 * 10**9  # set on every prepared entry, so a rewrite shows
 
@@ -95,7 +98,11 @@ def assert_input_error(proc: subprocess.CompletedProcess, case: BadInput, params
         assert f"key '{case.key}'" in message
     if case.got is not None:
         assert f"(got {case.quoted()})" in message
+    for text in case.says:
+        assert text in message
     assert "allowed: " in message
+    assert len(message) <= MESSAGE_LIMIT, len(message)
+    assert "SECRET" not in message, "another file's contents"
 
 
 # --- bad parameter files ----------------------------------------------------------------------

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from rimcad.errors import InputError
+from rimcad.errors import KEY_CHARS, InputError, shorten, show_value
 from rimcad.params import rules
 from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, THUMB_JOINTS, THUMB_STATIONS,
                                   ActuatorSpec, AlignmentSpec, BallJointSpec, CmcSpec, FingerSpec, HandSpec,
@@ -35,7 +35,10 @@ class _Reader:
             self.fail(path, "must be a mapping", node, f"a mapping with keys {list(keys)}")
         unknown = [k for k in node if k not in keys and k not in optional]
         if unknown:
-            where = f"{path}.{unknown[0]}" if path else str(unknown[0])
+            # A key is shown as YAML gave it: text as it is, anything else (a number, a date,
+            # null) as its value would be.
+            name = unknown[0] if isinstance(unknown[0], str) else show_value(unknown[0])
+            where = f"{path}.{name}" if path else name
             self.fail(where, "unknown key", None, f"one of {list(keys + optional)}")
         missing = [k for k in keys if k not in node]
         if missing:
@@ -47,7 +50,11 @@ class _Reader:
                hi: float | None = None, lo_open: bool = False, unit: str = "") -> float:
         where = f"{path}.{key}" if path else key
         value = node[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(where, "must be a number", value, _bounds(lo, hi, lo_open, unit) or "a finite number")
+        if isinstance(value, int) and abs(value) > MAX_INTEGER:  # 10**400 is no float at all
+            self.fail(where, "too large", value, _bounds(lo, hi, lo_open, unit) or f"at most {MAX_INTEGER:.0e} in size")
+        if not math.isfinite(value):
             self.fail(where, "must be a number", value, _bounds(lo, hi, lo_open, unit) or "a finite number")
         if (lo is not None and (value < lo or (lo_open and value == lo))) or (hi is not None and value > hi):
             self.fail(where, "out of range", value, _bounds(lo, hi, lo_open, unit))
@@ -73,6 +80,11 @@ class _Reader:
         return tuple(self.number({str(i): v}, str(i), where) for i, v in enumerate(value))
 
 
+# Integers beyond this are out of every range here, and past about 10**308 no float holds them
+# (float() and math.isfinite() raise OverflowError).
+MAX_INTEGER = 10**15
+
+
 def _bounds(lo, hi, lo_open, unit) -> str:
     u = f" {unit}" if unit else ""
     if lo is not None and hi is not None:
@@ -82,6 +94,24 @@ def _bounds(lo, hi, lo_open, unit) -> str:
     if hi is not None:
         return f"≤ {hi:g}{u}"
     return ""
+
+
+# A hand's name names its folders and files (out/<name>/, assembly/<name>.step, its staged
+# '.<name>.step.<random>.part'): ASCII, so every file system and archive holds it, and short
+# enough that the longest of those stays far inside a file name's 255 bytes.
+NAME_CHARS = 64
+NAME_ALLOWED = "ASCII letters, digits, '_' or '-'"
+
+
+def check_name(r: "_Reader", node: dict, key: str, example: str) -> str:
+    """The hand's name from ``node[key]``, refused unless it can name a folder anywhere."""
+    name = r.text(node, key, "")
+    if not all(c.isascii() and (c.isalnum() or c in "_-") for c in name):
+        r.fail(key, f"must be {NAME_ALLOWED} (it names the output folder)", name, example)
+    if len(name) > NAME_CHARS:
+        r.fail(key, f"longer than {NAME_CHARS} characters (it names the output folder and files)", name,
+               f"at most {NAME_CHARS} characters, {example}")
+    return name
 
 
 TOP_KEYS = ("name", "side", "joints", "fingers", "thumb", "palm", "nitinol", "tendon", "actuator", "alignment", "print",
@@ -97,29 +127,156 @@ def load_hand(path: str | Path, allow_user: bool = True) -> HandSpec:
         InputError: the file is missing, unreadable, not YAML, or any value breaks a rule.
     """
     file = str(path)
+    tree = read_yaml(path, "parameter file", "a readable YAML file, e.g. params/rim_hand.yaml")
+    from rimcad.params import scale  # it builds on this module
+
+    try:
+        if scale.is_user_file(tree):
+            if not allow_user:
+                raise InputError("a base must be a whole parameter set, not another user file", file=file,
+                                 key="base", allowed="a parameter file such as params/rim_hand.yaml")
+            # Its name is the user file's own name unless it gives one (a file name may hold
+            # what a folder name elsewhere cannot); checked here, before the scaling's minute.
+            if "name" in tree:
+                check_name(_Reader(file), tree, "name", "e.g. my_hand")
+            else:
+                check_name(_Reader(file), {"name": Path(file).stem}, "name", "a 'name:' key, e.g. name: my_hand")
+            return scale.load_user_hand(tree, file)
+        return parse_hand(tree, file)
+    except InputError as exc:
+        if not allow_user:
+            exc.in_base = True
+        elif getattr(exc, "in_base", False):
+            raise _base_refused(exc, file, tree) from None
+        raise
+    except OSError as exc:  # a user file's base path the file system refuses (a name too long)
+        raise InputError(f"the base cannot be read: {exc.strerror or exc}", file=file, key="base",
+                         value=tree.get("base"), allowed="a parameter file, e.g. rim_hand.yaml") from None
+
+
+def _base_refused(exc: InputError, file: str, tree: dict) -> InputError:
+    """A user file's base that is not a valid parameter set, told as the user file's mistake:
+    its ``base`` key and value, and what is wrong in the base without the base's contents (a
+    ``base: /etc/passwd`` must not print the password file)."""
+    where = f" at its key '{shorten(exc.key, KEY_CHARS)}'" if exc.key else ""
+    return InputError(f"the base is not a valid parameter set ({exc.message}{where})", file=file, key="base",
+                      value=tree.get("base"), allowed="a whole parameter file, e.g. rim_hand.yaml")
+
+
+# Bounds on a parameter file (design choice: the default file is 15 kB, about 500 values and
+# 5 levels deep; these leave room for comments and a far larger hand, and refuse what only a
+# mistake or an attack gives: a file of megabytes, a YAML alias bomb, nesting that exhausts
+# the YAML reader's recursion).
+MAX_FILE_BYTES = 1_000_000
+MAX_DEPTH = 32
+MAX_VALUES = 100_000
+MAX_INT_DIGITS = 1000
+
+
+class _Refused(yaml.YAMLError):
+    """A document the bounded reader refuses, with where and why."""
+
+    def __init__(self, mark, problem: str, allowed: str):
+        super().__init__(problem)
+        self.problem_mark, self.problem, self.allowed = mark, problem, allowed
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with bounds: nesting depth, the number of values once aliases are
+    expanded (an alias stands for a copy of its anchor's whole value: a few lines of nested
+    aliases stand for billions), and no key given twice in one mapping (PyYAML keeps the
+    last silently: ``side: right`` then ``side: left`` built a left hand)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._values = 0  # values the document holds with every alias expanded
+        self._sizes: dict[int, int] = {}  # a node's expanded size, by id
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            mark = self.peek_event().start_mark
+            node = super().compose_node(parent, index)
+            self._count(self._sizes.get(id(node), 1), mark)
+            return node
+        mark = self.peek_event().start_mark
+        self._depth += 1
+        if self._depth > MAX_DEPTH:
+            raise _Refused(mark, f"nested more than {MAX_DEPTH} levels deep", f"at most {MAX_DEPTH} levels of nesting")
+        before = self._values
+        node = super().compose_node(parent, index)
+        self._depth -= 1
+        self._count(1, mark)
+        self._sizes[id(node)] = self._values - before
+        return node
+
+    def _count(self, n: int, mark) -> None:
+        self._values += n
+        if self._values > MAX_VALUES:
+            raise _Refused(mark, f"the document expands to more than {MAX_VALUES:,} values (YAML aliases repeat "
+                                 "their anchor's whole value)", f"at most {MAX_VALUES:,} values, aliases expanded")
+
+    def construct_yaml_int(self, node):
+        digits = len(node.value)
+        if digits > MAX_INT_DIGITS:  # past Python's own limit int() raises a bare ValueError
+            raise _Refused(node.start_mark, f"an integer of {digits:,} digits", "numbers of an ordinary size")
+        return super().construct_yaml_int(node)
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue  # '<<: *defaults' then a key of its own: the override YAML means
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node.start_mark)
+                except TypeError:
+                    continue  # unhashable: PyYAML's own error names it
+                if first is not key_node.start_mark:
+                    raise _Refused(key_node.start_mark, f"key {show_value(key)} given twice (first on line "
+                                                        f"{first.line + 1})", "each key once in a mapping")
+        return super().construct_mapping(node, deep)
+
+
+_BoundedLoader.add_constructor("tag:yaml.org,2002:int", _BoundedLoader.construct_yaml_int)
+
+
+def read_yaml(path: str | Path, what: str, allowed: str) -> object:
+    """A YAML file's tree, read within bounds; InputError naming ``path`` for a missing,
+    unreadable, oversized, malformed or unbounded document (``what`` names the file's role in
+    the messages, ``allowed`` what it should be)."""
+    file = str(path)
     p = Path(path)
-    if not p.exists():
-        raise InputError("parameter file does not exist", file=file,
-                         allowed="a readable YAML file, e.g. params/rim_hand.yaml")
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the file: {exc}", file=file, allowed="a readable UTF-8 YAML file") from None
+        if not p.exists():
+            raise InputError(f"{what} does not exist", file=file, allowed=allowed)
+        if not p.is_file():
+            raise InputError(f"not a regular file ({'a folder' if p.is_dir() else 'a device or pipe'})", file=file,
+                             allowed=allowed)
+        with p.open("rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror or exc}", file=file, allowed=allowed) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise InputError(f"the file is larger than {MAX_FILE_BYTES:,} bytes", file=file,
+                         allowed=f"a parameter file under {MAX_FILE_BYTES:,} bytes")
     try:
-        tree = yaml.safe_load(text)
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"cannot read the file: not UTF-8 text (byte {exc.start})", file=file,
+                         allowed="a readable UTF-8 YAML file") from None
+    try:
+        return yaml.load(text, Loader=_BoundedLoader)  # noqa: S506 (a SafeLoader, bounded)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        if isinstance(exc, _Refused):
+            raise InputError(f"{where}{exc.problem}", file=file, allowed=exc.allowed) from None
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise InputError(f"{where}malformed YAML: {problem}", file=file, allowed="valid YAML") from None
-    from rimcad.params import scale  # it builds on this module
-
-    if scale.is_user_file(tree):
-        if not allow_user:
-            raise InputError("a base must be a whole parameter set, not another user file", file=file,
-                             key="base", allowed="a parameter file such as params/rim_hand.yaml")
-        return scale.load_user_hand(tree, file)
-    return parse_hand(tree, file)
+    except (RecursionError, MemoryError):  # a guard: the depth bound stops both first
+        raise InputError("the document is too large or too deeply nested", file=file, allowed="valid YAML") from None
 
 
 def parse_hand(tree: object, file: str = "<parameters>", check: bool = True) -> HandSpec:
@@ -127,10 +284,7 @@ def parse_hand(tree: object, file: str = "<parameters>", check: bool = True) -> 
     a trial layout, rimcad.params.scale), never the per-value ones."""
     r = _Reader(file)
     top = r.mapping(tree, "", TOP_KEYS)
-    name = r.text(top, "name", "")
-    if not all(c.isalnum() or c in "_-" for c in name):
-        r.fail("name", "must be letters, digits, '_' or '-' (it names the output folder)", name,
-               "e.g. rim_hand")
+    name = check_name(r, top, "name", "e.g. rim_hand")
     side = r.text(top, "side", "", SIDES)
 
     jnode = r.mapping(top["joints"], "joints", FINGER_JOINTS)
@@ -245,7 +399,8 @@ def _bed(r: _Reader, pr: dict) -> tuple[float, float]:
     value = pr["bed_mm"]
     allowed = f"[x, y], each ≥ {lo:g} and ≤ {hi:g} mm"
     if not isinstance(value, list) or len(value) != 2 or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
+            isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) <= MAX_INTEGER and math.isfinite(v)
+            for v in value):
         r.fail("print.bed_mm", "must be two numbers, the bed's size in x and y", value, allowed)
     if not all(lo <= v <= hi for v in value):
         r.fail("print.bed_mm", "out of range", value, allowed)
