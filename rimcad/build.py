@@ -12,11 +12,16 @@ made, so an interrupted build leaves the previous good output intact.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import errno
+import fcntl
 import hashlib
 import json
 import multiprocessing
 import os
 import shutil
+import signal
+import threading
 import time
 from dataclasses import dataclass, field
 from importlib import resources
@@ -27,13 +32,13 @@ import yaml
 
 from rimcad import __version__
 from rimcad.atomic import write_bytes, write_text
-from rimcad.errors import InputError
+from rimcad.errors import InputError, OutputError, shorten
 from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.skeleton import Skeleton, build_skeleton
 from rimcad.molds.plan import cast_entries, plan_casts
 from rimcad.plates import PlatesPlan, PrintItem, plan_plates, write_plates
-from rimcad.workers import run_assembly, run_cast, run_part
+from rimcad.workers import ignore_interrupt, run_assembly, run_cast, run_part
 
 MANIFEST = "manifest.json"
 RESOLVED = "params.resolved.yaml"
@@ -128,15 +133,47 @@ class _InProcess:
         return future
 
 
+@contextlib.contextmanager
 def _executor(workers: int):
+    """Worker processes (or none, for one worker) that a failure or Ctrl-C stops at once:
+    queued tasks cancelled, running ones ended, before the caller removes what they staged."""
     if workers == 1:
-        return _InProcess()
+        yield _InProcess()
+        return
     # forkserver, not fork: a process forked after OCCT has run a boolean can deadlock in
     # OCCT's thread pool. The server only imports the kernel (once, preloaded), then forks each
     # worker from that clean state, saving a 2 s import per worker.
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(["rimcad.cad.artifact"])
-    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    _start_forkserver_deaf_to_ctrl_c()
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=ignore_interrupt)
+    try:
+        yield pool
+    except BaseException:
+        # The workers ignore Ctrl-C (the parent alone answers it, once); end them here, or
+        # the pool's exit would wait for every queued part to be built.
+        processes = list((getattr(pool, "_processes", None) or {}).values())  # no public API before 3.14
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _start_forkserver_deaf_to_ctrl_c() -> None:
+    """Start the fork server with SIGINT ignored: it inherits that, so a Ctrl-C while it
+    imports the kernel does not print its traceback, and so do the workers it forks."""
+    from multiprocessing import forkserver
+
+    if threading.current_thread() is not threading.main_thread():
+        return  # signal handlers are the main thread's; the workers' initializer still applies
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list[dict], staged_casts: set[str],
@@ -150,6 +187,88 @@ def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list
               for a in cast_artifacts if a["kind"] == "mold"]
     return plan_plates(items, spec.bed_mm, package_digest("rimcad.plates"), previous.get(f"{spec.name}_plates"),
                        out_dir, _sha256, spec.source)
+
+
+OUT_ALLOWED = "a folder that exists or can be created, and that this user can write"
+
+
+def check_output_root(root: Path, flag: str) -> None:
+    """Refuse an output root this build could not write, before anything is made or created:
+    a file or a device (``--out /dev/null``), a folder on a read-only file system or without
+    write permission, or a path the file system cannot hold (a name over 255 bytes)."""
+    probe = root
+    try:
+        while not probe.exists() and probe != probe.parent:
+            probe = probe.parent  # the nearest existing folder is the one the build creates in
+        if not probe.is_dir():
+            what = "a device" if probe.is_char_device() or probe.is_block_device() else "a file"
+            raise InputError(f"{shorten(str(probe), 200)} is {what}, not a folder", key=flag, value=str(root),
+                             allowed=OUT_ALLOWED)
+    except OSError as exc:
+        raise InputError(f"cannot be used: {exc.strerror or exc}", key=flag, value=str(root),
+                         allowed=OUT_ALLOWED) from None
+    if not os.access(probe, os.W_OK | os.X_OK):
+        read_only = os.statvfs(probe).f_flag & os.ST_RDONLY
+        why = "on a read-only file system" if read_only else "not writable by this user"
+        raise InputError(f"{shorten(str(probe), 200)} is {why}", key=flag, value=str(root), allowed=OUT_ALLOWED)
+
+
+LOCK_SUFFIX = ".lock"
+
+
+@contextlib.contextmanager
+def build_lock(root: Path, name: str, flag: str):
+    """Hold ``out/.<hand>.lock`` under the output root for the whole build.
+
+    A second build of the same hand into the same root is refused at once (exit 2) rather
+    than made to wait: both would write one staging folder and one set of files, and a build
+    waiting behind a long one looks hung; two hands into one root do not conflict and both
+    run. The lock is the kernel's (flock), so a killed build never leaves it held."""
+    path = root / "out" / f".{name}{LOCK_SUFFIX}"
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:
+        raise InputError(f"cannot create {shorten(str(path), 200)}: {exc.strerror or exc}", key=flag,
+                         value=str(root), allowed=OUT_ALLOWED) from None
+    with os.fdopen(fd, "r+") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = lock.read(32).strip()
+            raise InputError(f"another rimcad build{f' (process {holder})' if holder.isdigit() else ''} is "
+                             f"writing {name} into this folder (it holds {shorten(str(path), 200)})", key=flag,
+                             value=str(root), allowed="wait for it to finish, or build into another --out") from None
+        lock.truncate(0)
+        lock.write(str(os.getpid()))
+        lock.flush()
+        yield
+
+
+# Below this, a failed write is told as a full disk (design choice: a part's STEP and STL are
+# at most a few MB, and the atomic writer has removed its partial file by the time this is read).
+FULL_DISK_BYTES = 16 * 2**20
+
+
+def output_failure(exc: BaseException, out_dir: Path) -> OutputError | None:
+    """A failure to write the output as one line (exit 1): the file and the cause. None when
+    ``exc`` is no write failure (a bug keeps its traceback; Ctrl-C its own message)."""
+    if isinstance(exc, OutputError):
+        return exc
+    if isinstance(exc, OSError) and exc.errno is not None:
+        where = shorten(exc.filename, 200) if exc.filename else str(out_dir)
+        return OutputError(f"cannot write {where}: {exc.strerror}; the previous output is left as it was")
+    if isinstance(exc, Exception):
+        try:
+            free = os.statvfs(out_dir if out_dir.exists() else out_dir.parents[1]).f_bavail
+            free *= os.statvfs(out_dir if out_dir.exists() else out_dir.parents[1]).f_frsize
+        except OSError:
+            return None
+        if free < FULL_DISK_BYTES:
+            return OutputError(f"cannot write into {shorten(str(out_dir), 200)}: {os.strerror(errno.ENOSPC)} "
+                               f"({free / 1024:.0f} kB free; {shorten(str(exc), 120)}); the previous output "
+                               "is left as it was")
+    return None
 
 
 def prepare(params: str | Path, size: dict | None = None) -> Skeleton:
@@ -180,7 +299,24 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
     t0 = time.perf_counter()
     if jobs is not None and jobs < 1:
         raise InputError("must be at least 1", key="--jobs", value=jobs, allowed="a positive integer")
+    base = Path(root) if root is not None else Path.cwd()
+    check_output_root(base, "--out" if root is not None else "the working folder")
     skeleton = prepare(params, size)
+    out_dir, _ = output_dirs(skeleton.spec, root)
+    with build_lock(base, skeleton.spec.name, "--out" if root is not None else "the working folder"):
+        try:
+            return _build(skeleton, root, jobs, reporter, t0)
+        except BaseException as exc:
+            # Whatever stopped the build (a full disk, a bug, Ctrl-C): nothing it staged stays.
+            # The workers are stopped by now (_executor), so nothing writes there any more.
+            shutil.rmtree(out_dir / STAGING, ignore_errors=True)
+            failure = output_failure(exc, out_dir)
+            if failure is not None:
+                raise failure from None
+            raise
+
+
+def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter, t0: float) -> BuildResult:
     spec = skeleton.spec
     out_dir, molds_dir = output_dirs(spec, root)
     code = cad_code_digest()

@@ -90,6 +90,7 @@ def _main(argv: list[str] | None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except KeyboardInterrupt:
+        # The build has stopped its workers and removed what it staged (rimcad.build).
         print("rimcad: interrupted; the previous output is left as it was", file=sys.stderr)
         return 130
     return 2

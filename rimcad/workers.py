@@ -7,6 +7,15 @@ OCCT, which deadlocks in its thread pool).
 
 from __future__ import annotations
 
+import signal
+
+
+def ignore_interrupt() -> None:
+    """A worker's start: Ctrl-C goes to the whole process group, and the build's own process
+    answers it (stops the workers, removes what they staged, says so once). A worker that
+    took it too would print its own KeyboardInterrupt traceback."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
 
 def run_part(args: tuple) -> tuple[str, dict]:
     from rimcad.cad.artifact import build_part

@@ -176,3 +176,140 @@ def test_output_files_are_ordinary_files(built):
     for f in built.out_dir.rglob("*"):
         if f.is_file():
             assert f.stat().st_mode & 0o044 == 0o044, f  # readable by others, as a plain write
+
+
+# --- the output folder: refused before anything is made, locked, cleaned on failure -----------
+
+def _rimcad(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "rimcad", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def _one_line(proc: subprocess.CompletedProcess, code: int) -> str:
+    assert proc.returncode == code, proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, proc.stderr
+    return lines[0]
+
+
+def test_an_unwritable_out_is_refused_before_anything_is_made(tmp_path):
+    """--out a file, a device, a folder under a file: exit 2, one line naming it, nothing
+    written; on a read-only file system (where this test may mount one) likewise."""
+    afile = tmp_path / "afile"
+    afile.write_text("not a folder\n")
+    for out, says in ((afile, "is a file, not a folder"), (afile / "sub", "is a file, not a folder"),
+                      (Path("/dev/null"), "is a device, not a folder")):
+        message = _one_line(_rimcad("build", str(DEFAULT_PARAMS), "--out", str(out), cwd=tmp_path), 2)
+        assert says in message and str(out) in message and "--out" in message
+    assert afile.read_text() == "not a folder\n" and sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(ro)], capture_output=True).returncode:
+        return  # not allowed to mount here: the cases above still ran
+    try:
+        message = _one_line(_rimcad("build", str(DEFAULT_PARAMS), "--out", str(ro / "x")), 2)
+        assert "read-only file system" in message
+    finally:
+        subprocess.run(["umount", str(ro)], check=True)
+
+
+def test_a_second_build_into_the_same_folder_is_refused(build_copy, tmp_path):
+    """While a build holds the lock, another into the same --out exits 2 naming the holder
+    and touches nothing; once it is released, a build proceeds."""
+    import fcntl
+
+    root = build_copy.parents[1]
+    before = _hashes(build_copy)
+    with open(root / "out" / ".rim_hand.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        lock.write("4242")
+        lock.flush()
+        message = _one_line(_rimcad("build", str(DEFAULT_PARAMS), "--out", str(root), "--quiet"), 2)
+    assert "another rimcad build (process 4242) is writing rim_hand" in message
+    assert _hashes(build_copy) == before
+    proc = _rimcad("build", str(DEFAULT_PARAMS), "--out", str(root), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+
+
+def _four_distal_changed(tmp_path: Path) -> Path:
+    params = yaml.safe_load(DEFAULT_PARAMS.read_text())
+    for f in params["fingers"].values():  # the four distal phalanges change
+        f["height_mm"]["tip"] = 5.8
+    changed = tmp_path / "all_changed.yaml"
+    changed.write_text(yaml.safe_dump(params))
+    return changed
+
+
+def test_a_write_error_during_the_build_is_one_line_and_leaves_the_output(build_copy, tmp_path, monkeypatch):
+    """A part's file cannot be written (the disk full, as the OS says it): OutputError naming
+    the file and the cause, the previous output as it was, nothing staged left."""
+    import errno
+
+    import rimcad.build
+    from rimcad.errors import OutputError
+
+    def full(task):
+        path = task[2]["step"]
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(b"half a file")
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+
+    monkeypatch.setattr(rimcad.build, "run_part", full)
+    before = _hashes(build_copy)
+    try:
+        rimcad.build.build(_four_distal_changed(tmp_path), root=build_copy.parents[1], jobs=1)
+    except OutputError as exc:
+        message = str(exc)
+    else:
+        raise AssertionError("the build went on")
+    assert "No space left on device" in message and "distal.step" in message and "\n" not in message
+    assert _hashes(build_copy) == before
+    assert not (build_copy / ".staging").exists()
+
+
+def test_a_full_disk_is_one_line_and_leaves_the_output(build_copy, tmp_path):
+    """On a real full disk (a tmpfs barely larger than the build, where this test may mount
+    one): exit 1, one line, the previous output intact, the staging removed."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    used_kb = sum(p.stat().st_size for p in build_copy.parents[1].rglob("*") if p.is_file()) // 1024
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={used_kb + 2048}k", "tmpfs", str(disk)],
+                      capture_output=True).returncode:
+        import pytest
+
+        pytest.skip("cannot mount a small tmpfs here (needs root); the simulated write error covers the path")
+    try:
+        for sub in ("out", "molds"):
+            subprocess.run(["cp", "-a", str(build_copy.parents[1] / sub), str(disk)], check=True)
+        before = _hashes(disk / "out" / "rim_hand")
+        proc = _rimcad("build", str(_four_distal_changed(tmp_path)), "--out", str(disk), "--quiet", "--jobs", "1")
+        message = _one_line(proc, 1)
+        assert message.startswith("rimcad: error: cannot write") and "No space left on device" in message
+        assert _hashes(disk / "out" / "rim_hand") == before
+        assert not (disk / "out" / "rim_hand" / ".staging").exists()
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_ctrl_c_stops_every_worker_quietly_and_removes_what_was_staged(build_copy, tmp_path):
+    """SIGINT to the whole process group, as a terminal sends it, while workers build: one
+    line, no worker's traceback, exit 130, the staging gone, the previous output as it was."""
+    before = _hashes(build_copy)
+    proc = subprocess.Popen([sys.executable, "-m", "rimcad", "build", str(_four_distal_changed(tmp_path)), "--out",
+                             str(build_copy.parents[1]), "--jobs", "2", "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    staging = build_copy / ".staging" / "parts"
+    deadline = time.time() + 300
+    while time.time() < deadline and not (staging.is_dir() and any(staging.glob("*.stl"))):
+        time.sleep(0.05)
+    assert proc.poll() is None, "the build finished before it could be interrupted"
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err + out and "KeyboardInterrupt" not in err
+    assert [line for line in err.splitlines() if line.strip()] == [
+        "rimcad: interrupted; the previous output is left as it was"]
+    assert not (build_copy / ".staging").exists()
+    assert not list(build_copy.rglob("*.part"))
+    assert _hashes(build_copy) == before
