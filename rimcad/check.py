@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.table import Table
 
 from rimcad.build import MANIFEST
-from rimcad.errors import InputError
+from rimcad.errors import InputError, shorten
 from rimcad.mesh.channels import check_features
 from rimcad.mesh.interference import check_interference, check_rotation_stop, pose_grid
 from rimcad.mesh.tendons import check_tendon_paths
@@ -26,6 +26,7 @@ from rimcad.skeleton import CarpalGeometry, build_skeleton
 class Report:
     folder: Path
     findings: list[Finding] = field(default_factory=list)
+    meshes: dict = field(default_factory=dict, repr=False)  # the sound part meshes, as Manifolds
 
     @property
     def ok(self) -> bool:
@@ -37,21 +38,109 @@ class Report:
 
 
 def check_build(folder: Path) -> Report:
-    """Every check on a build folder. Raises InputError if it is not a build folder."""
+    """Every check on a build folder. Raises InputError if it is not a build folder (no
+    manifest.json); a damaged one (a manifest of the wrong shape, files truncated or garbage)
+    is reported, each problem a failed row, never a crash."""
     folder = Path(folder)
     path = folder / MANIFEST
     if not path.is_file():
         raise InputError("not a build folder: no manifest.json", file=str(folder),
                          allowed="a folder written by rimcad build, e.g. out/rim_hand")
-    try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-        params_file = folder / manifest["params_file"]
-        artifacts = manifest["artifacts"]
-    except (ValueError, KeyError, TypeError) as exc:
-        raise InputError(f"unreadable manifest: {exc}", file=str(path), allowed="a manifest written by rimcad build")
     report = Report(folder)
+    manifest, artifacts, problems = read_manifest(folder)
+    report.findings += problems
+    if manifest is None:
+        return report
+    params_file = folder / manifest["params_file"]
+    try:
+        skeleton = build_skeleton(load_hand(params_file))
+    except InputError as exc:  # the build's own resolved parameters, damaged
+        report.findings.append(Finding("manifest", "parameters readable", False, shorten(str(exc), DETAIL_CHARS)))
+        return report
+    for stage in (_parts_and_hand, _casts):
+        try:
+            stage(report, folder, manifest, artifacts, skeleton)
+        except Exception as exc:  # noqa: BLE001 -- damage no check foresaw: a row, not a traceback
+            report.findings.append(Finding("build folder", f"{stage.__name__.strip('_')} readable", False,
+                                           shorten(f"{type(exc).__name__}: {exc}", DETAIL_CHARS)))
+    return report
+
+
+# A failed row's detail, cut to this (a garbage file's error can quote megabytes of it).
+DETAIL_CHARS = 160
+
+
+def read_manifest(folder: Path) -> tuple[dict | None, list[dict], list[Finding]]:
+    """The manifest, its artifacts that have the shape a build writes, and a failed row for
+    each problem: not JSON, not an object, no params_file inside the folder, an artifact that
+    is not an object with a name, a kind and files inside the folder. (None, [], rows) when
+    nothing can be checked against it."""
+    path = folder / MANIFEST
+    try:
+        manifest = json.loads(path.read_bytes().decode("utf-8"))
+    except (OSError, ValueError) as exc:
+        return None, [], [Finding("manifest", "manifest readable", False, shorten(f"{MANIFEST}: {exc}", DETAIL_CHARS))]
+    if not isinstance(manifest, dict):
+        return None, [], [Finding("manifest", "manifest readable", False, f"{MANIFEST} holds a {type(manifest).__name__}, "
+                                                                       "not an object")]
+    rows = []
+    params = manifest.get("params_file")
+    if not (isinstance(params, str) and _inside(params)):
+        # Never read a file outside the folder ('params_file: /etc/passwd'), nor quote one.
+        rows.append(Finding("manifest", "params_file inside the folder", False,
+                            f"params_file is {shorten(repr(params), 80)}; a path relative to the folder expected"))
+    entries = manifest.get("artifacts")
+    if not isinstance(entries, list):
+        rows.append(Finding("manifest", "artifacts listed", False,
+                            f"artifacts is a {type(entries).__name__}, a list expected"))
+        entries = []
+    good = []
+    for i, entry in enumerate(entries):
+        why = _artifact_shape(entry)
+        if why:
+            rows.append(Finding("manifest", f"artifact {i} well formed", False, why))
+        else:
+            good.append(entry)
+    if rows and any(r.check in ("params_file inside the folder", "artifacts listed") for r in rows):
+        return None, [], rows
+    return manifest, good, rows
+
+
+def _inside(rel: str, up: int = 0) -> bool:
+    """``rel`` is a relative path that stays inside the folder, or inside the folder ``up``
+    levels above it (a build's molds are in molds/<hand>/, beside out/<hand>/)."""
+    p = Path(rel)
+    if not rel or p.is_absolute():
+        return False
+    depth = 0
+    for i, part in enumerate(p.parts):
+        depth += -1 if part == ".." else 0 if part == "." else 1
+        if depth < -up or (part == ".." and i >= up):
+            return False
+    return True
+
+
+def _artifact_shape(entry: object) -> str | None:
+    """None when ``entry`` is an artifact as a build writes one, else what is wrong."""
+    if not isinstance(entry, dict):
+        return f"a {type(entry).__name__} ({shorten(repr(entry), 60)}), an object expected"
+    for key in ("name", "kind"):
+        if not isinstance(entry.get(key), str):
+            return f"its {key} is {shorten(repr(entry.get(key)), 60)}, text expected"
+    files = entry.get("files")
+    if not isinstance(files, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
+        return f"{entry['name']}: its files are {shorten(repr(files), 60)}, a map of format to path expected"
+    outside = [v for v in files.values() if not _inside(v, up=2)]  # the output root holds out/ and molds/
+    if outside:
+        return f"{entry['name']}: a file outside the folder ({shorten(repr(outside[0]), 60)})"
+    if not isinstance(entry.get("sha256", {}), dict):
+        return f"{entry['name']}: its sha256 is {shorten(repr(entry['sha256']), 60)}, a map expected"
+    return None
+
+
+def _parts_and_hand(report: Report, folder: Path, manifest: dict, artifacts: list[dict], skeleton) -> None:
     add = report.findings.append
-    skeleton = build_skeleton(load_hand(params_file))
+    params_file = folder / manifest["params_file"]
     add(Finding("manifest", "parameters match", skeleton.spec.sha256() == manifest.get("params_sha256"),
                 f"{params_file.name} hashes to the manifest's params_sha256"))
     expected = {p.name: p for p in skeleton.parts()}
@@ -59,7 +148,7 @@ def check_build(folder: Path) -> Report:
     missing = sorted(set(expected) - set(listed))
     add(Finding("manifest", "every part listed", not missing,
                 f"{len(listed)} of {len(expected)} parts" + (f"; missing {missing}" if missing else "")))
-    meshes = {}
+    meshes = report.meshes
     for name, entry in listed.items():
         found, solid = check_files(folder, name, entry)
         report.findings += found
@@ -73,16 +162,22 @@ def check_build(folder: Path) -> Report:
     for entry in boms:
         report.findings += _bom(folder, entry, skeleton, artifacts)
     report.findings += _report_and_plates(folder, artifacts)
+    for entry in (a for a in artifacts if a.get("kind") == "mjcf"):
+        report.findings += _mjcf(folder, entry)
     if set(meshes) == set(expected):
         report.findings += check_interference(skeleton, meshes)
         report.findings += check_rotation_stop(skeleton, meshes)
         report.findings += check_tendon_paths(skeleton, meshes, pose_grid(skeleton))
     else:
         add(Finding("hand", "interference across the ROM", False, "skipped: some part meshes are missing or invalid"))
+
+
+def _casts(report: Report, folder: Path, manifest: dict, artifacts: list[dict], skeleton) -> None:
     from rimcad.molds.report import check_casts
 
-    report.findings += check_casts(folder, skeleton, artifacts, meshes if set(meshes) == set(expected) else None)
-    return report
+    expected = {p.name for p in skeleton.parts()}
+    meshes = report.meshes
+    report.findings += check_casts(folder, skeleton, artifacts, meshes if set(meshes) == expected else None)
 
 
 def _report_and_plates(folder: Path, artifacts: list[dict]) -> list[Finding]:
@@ -99,7 +194,7 @@ def _report_and_plates(folder: Path, artifacts: list[dict]) -> list[Finding]:
         for entry in entries:
             out += check_files(folder, entry["name"], entry)[0]
             if kind == "report" and (folder / REPORT_FILE).is_file():
-                refs, remote = referenced_files((folder / REPORT_FILE).read_text(encoding="utf-8"))
+                refs, remote = referenced_files((folder / REPORT_FILE).read_text(encoding="utf-8", errors="replace"))
                 gone = [r for r in refs if not (folder / r).is_file()]
                 out.append(Finding(entry["name"], "report's files exist", not gone,
                                    f"{len(refs)} files referenced" + (f"; missing {gone}" if gone else "")))
@@ -121,7 +216,8 @@ def _bom(folder: Path, entry: dict, skeleton, artifacts: list[dict]) -> list[Fin
     text = f.read_bytes()
     return [Finding(entry["name"], "csv file unchanged", hashlib.sha256(text).hexdigest() == entry["sha256"]["csv"],
                     f"{f.name} matches the manifest's sha256"),
-            Finding(entry["name"], "bom matches the hand", text.decode("utf-8") == bom_csv(bill_of_materials(skeleton, artifacts)),
+            Finding(entry["name"], "bom matches the hand",
+                    text.decode("utf-8", errors="replace") == bom_csv(bill_of_materials(skeleton, artifacts)),
                     "every length, count and mass is the skeleton's and the parts'")]
 
 
@@ -141,7 +237,10 @@ def check_files(folder: Path, name: str, entry: dict):
     stl = folder / entry["files"].get("stl", "")
     if not stl.is_file():
         return out, None
-    mesh = load_stl(stl)
+    try:
+        mesh = load_stl(stl)
+    except Exception as exc:  # noqa: BLE001 -- a truncated or garbage file, whatever trimesh makes of it
+        return out + [Finding(name, "stl readable", False, shorten(f"{entry['files']['stl']}: {exc}", DETAIL_CHARS))], None
     found = check_mesh(name, mesh, entry.get("volume_mm3"))
     sound = all(x.ok for x in found if x.check in ("watertight", "manifold3d accepts", "one shell"))
     return out + found, to_manifold(mesh) if sound else None
@@ -158,16 +257,34 @@ def _assembly(folder: Path, entry: dict, parts: set[str]) -> list[Finding]:
         out.append(Finding(entry["name"], f"{fmt} file unchanged", same, f"{rel} matches the manifest's sha256"))
     path = folder / entry["files"]["glb"]
     if path.is_file():
-        scene = trimesh.load(path, file_type="glb", force="scene")
-        nodes = set(scene.graph.nodes_geometry)
-        out.append(Finding(entry["name"], "glb has every part", nodes == parts,
-                           f"{len(nodes)} nodes for {len(parts)} parts"))
+        try:
+            nodes = set(trimesh.load(path, file_type="glb", force="scene").graph.nodes_geometry)
+        except Exception as exc:  # noqa: BLE001 -- a truncated or garbage GLB, whatever trimesh raises
+            out.append(Finding(entry["name"], "glb readable", False, shorten(f"{type(exc).__name__}: {exc}", DETAIL_CHARS)))
+        else:
+            out.append(Finding(entry["name"], "glb has every part", nodes == parts,
+                               f"{len(nodes)} nodes for {len(parts)} parts"))
     step = folder / entry["files"].get("step", "")
     if step.is_file():
         text = step.read_text(encoding="utf-8", errors="replace")
         named = {p for p in parts if f"PRODUCT('{p}'" in text}
         out.append(Finding(entry["name"], "step names every part", named == parts,
                            f"{len(named)} of {len(parts)} parts named"))
+    return out
+
+
+def _mjcf(folder: Path, entry: dict) -> list[Finding]:
+    """The MuJoCo model's files are the build's and read as XML (rimcad sim checks the rest)."""
+    import xml.etree.ElementTree as ET
+
+    out = check_files(folder, entry["name"], entry)[0]
+    for rel in entry["files"].values():
+        if rel.endswith(".xml") and (folder / rel).is_file():
+            try:
+                ET.parse(folder / rel)
+                out.append(Finding(entry["name"], "xml well formed", True, rel))
+            except ET.ParseError as exc:
+                out.append(Finding(entry["name"], "xml well formed", False, shorten(f"{rel}: {exc}", DETAIL_CHARS)))
     return out
 
 

@@ -231,3 +231,77 @@ def test_report_and_plates_checks_catch_a_missing_picture_and_a_plate_gone(build
     failed = {(f.artifact, f.check) for f in _report_and_plates(build_copy, artifacts) if not f.ok}
     assert ("rim_hand_report", "report's files exist") in failed
     assert ("rim_hand_plates", "every part on one plate") in failed
+
+
+# --- damaged folders: every problem a failed row, never a crash ---------------------------------
+
+def _damage(path, how: str) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[:len(data) // 2] if how == "truncate" else bytes(range(256)) * 64)
+
+
+def test_a_truncated_binary_stl_is_refused_by_its_own_header(built, tmp_path):
+    """The binary header's triangle count against the file's size: a cut file is refused with
+    both numbers (trimesh would read it as text and need a package it does not install); the
+    whole file, binary or ASCII, still loads."""
+    stl = built.out_dir / "parts" / "ring_distal.stl"
+    whole = load_stl(stl)
+    cut = tmp_path / "cut.stl"
+    cut.write_bytes(stl.read_bytes()[:-1000])
+    with pytest.raises(ValueError, match="truncated or damaged binary STL: its header gives"):
+        load_stl(cut)
+    ascii_stl = tmp_path / "ascii.stl"
+    ascii_stl.write_bytes(whole.export(file_type="stl_ascii").encode())
+    assert len(load_stl(ascii_stl).faces) == len(whole.faces)
+    for garbage in (b"", b"solid\x00\xff", bytes(range(256)) * 3):
+        cut.write_bytes(garbage)
+        with pytest.raises(ValueError):
+            load_stl(cut)
+
+
+def test_check_on_a_damaged_folder_reports_every_file_and_never_crashes(build_copy):
+    """Truncated and garbage STL, STEP, GLB, 3MF, XML and CSV, and an artifact that is a
+    string: each a failed row; `rimcad check` exits 1 without a traceback."""
+    _damage(build_copy / "parts" / "index_middle.stl", "truncate")
+    _damage(build_copy / "parts" / "ring_distal.stl", "garbage")
+    _damage(build_copy / "assembly" / "rim_hand.step", "truncate")
+    _damage(build_copy / "assembly" / "rim_hand.glb", "garbage")
+    _damage(build_copy / "plates" / "plate_1.3mf", "truncate")
+    _damage(build_copy / "sim" / "rim_hand.xml", "truncate")
+    _damage(build_copy / "bom.csv", "garbage")
+    path = build_copy / "manifest.json"
+    m = json.loads(path.read_text())
+    m["artifacts"].append("a string, not an artifact")
+    path.write_text(json.dumps(m))
+
+    proc = subprocess.run([sys.executable, "-m", "rimcad", "check", str(build_copy)], capture_output=True, text=True)
+    assert proc.returncode == 1, proc.stderr
+    assert "Traceback" not in proc.stdout + proc.stderr and proc.stderr == ""
+    failed = {(f.artifact, f.check) for f in check_build(build_copy).failures}
+    n = len(m["artifacts"]) - 1
+    assert {("index_middle", "stl readable"), ("ring_distal", "stl readable"),
+            ("rim_hand_assembly", "step file unchanged"), ("rim_hand_assembly", "glb readable"),
+            ("rim_hand_plates", "plates/plate_1.3mf reads back"), ("rim_hand_mjcf", "xml well formed"),
+            ("rim_hand_bom", "csv file unchanged"), ("manifest", f"artifact {n} well formed")} <= failed, failed
+
+
+@pytest.mark.parametrize("damage, row", [
+    (lambda m: "{not json", "manifest readable"),
+    (lambda m: json.dumps([1, 2]), "manifest readable"),
+    (lambda m: json.dumps({**m, "artifacts": "parts"}), "artifacts listed"),
+    (lambda m: json.dumps({**m, "params_file": "/etc/passwd"}), "params_file inside the folder"),
+    (lambda m: json.dumps({**m, "params_file": "../../x.yaml"}), "params_file inside the folder"),
+], ids=["not-json", "a-list", "artifacts-a-string", "params-file-etc-passwd", "params-file-outside"])
+def test_a_manifest_of_the_wrong_shape_is_a_failed_row(build_copy, damage, row):
+    """Nothing outside the folder is read, nor quoted (a params_file of /etc/passwd)."""
+    path = build_copy / "manifest.json"
+    path.write_text(damage(json.loads(path.read_text())))
+    report = check_build(build_copy)
+    assert not report.ok and row in {f.check for f in report.failures}
+    assert all("root:" not in f.detail for f in report.findings)
+
+
+def test_damaged_resolved_parameters_are_a_failed_row(build_copy):
+    (build_copy / "params.resolved.yaml").write_text("name: [unclosed\n")
+    report = check_build(build_copy)
+    assert [f.check for f in report.failures] == ["parameters readable"]

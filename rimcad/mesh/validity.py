@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
+from pathlib import Path
 
 import manifold3d
 import numpy as np
@@ -21,9 +23,38 @@ class Finding:
     detail: str
 
 
+STL_HEADER_BYTES = 84  # 80 bytes of header, then the triangle count (uint32, little-endian)
+STL_TRIANGLE_BYTES = 50  # normal, three vertices (12 float32) and a 2-byte attribute
+
+
 def load_stl(path) -> trimesh.Trimesh:
+    """An STL file as a mesh, binary or ASCII. Raises ValueError for a file that is neither:
+    a binary STL whose size is not its header's triangle count (truncated, or with bytes
+    appended) is refused here, since trimesh would read it as ASCII text, whose reader then
+    imports a character-set detector that trimesh does not install."""
+    data = Path(path).read_bytes()
+    if len(data) >= STL_HEADER_BYTES:
+        count = int.from_bytes(data[80:84], "little")
+        if len(data) == STL_HEADER_BYTES + STL_TRIANGLE_BYTES * count:
+            return _mesh(data)
+    if data.lstrip()[:5].lower() == b"solid":
+        try:
+            data.decode("utf-8")
+        except UnicodeDecodeError:
+            pass  # binary: 'solid' is a common start of a binary header too
+        else:
+            return _mesh(data)
+    if len(data) < STL_HEADER_BYTES:
+        raise ValueError(f"not an STL file: {len(data)} bytes, shorter than a binary STL's {STL_HEADER_BYTES}-byte "
+                         "header, and not ASCII STL text")
+    expected = STL_HEADER_BYTES + STL_TRIANGLE_BYTES * count
+    raise ValueError(f"truncated or damaged binary STL: its header gives {count:,} triangles, {expected:,} bytes, "
+                     f"the file has {len(data):,}")
+
+
+def _mesh(data: bytes) -> trimesh.Trimesh:
     # process=True merges identical vertices, so shared edges are recognised as such.
-    return trimesh.load_mesh(path, file_type="stl", process=True)
+    return trimesh.load_mesh(io.BytesIO(data), file_type="stl", process=True)
 
 
 def to_manifold(mesh: trimesh.Trimesh) -> manifold3d.Manifold:
