@@ -118,12 +118,6 @@ def _reusable(entry: dict | None, key: str, out_dir: Path) -> bool:
 class _InProcess:
     """The executor interface, run here: for one worker, no process is worth starting."""
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
     def map(self, fn, tasks):
         return (fn(t) for t in tasks)
 

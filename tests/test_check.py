@@ -261,7 +261,7 @@ def test_a_truncated_binary_stl_is_refused_by_its_own_header(built, tmp_path):
 
 def test_check_on_a_damaged_folder_reports_every_file_and_never_crashes(build_copy):
     """Truncated and garbage STL, STEP, GLB, 3MF, XML and CSV, and an artifact that is a
-    string: each a failed row; `rimcad check` exits 1 without a traceback."""
+    string: each a failed row (the command's exit code: the next test)."""
     _damage(build_copy / "parts" / "index_middle.stl", "truncate")
     _damage(build_copy / "parts" / "ring_distal.stl", "garbage")
     _damage(build_copy / "assembly" / "rim_hand.step", "truncate")
@@ -274,9 +274,6 @@ def test_check_on_a_damaged_folder_reports_every_file_and_never_crashes(build_co
     m["artifacts"].append("a string, not an artifact")
     path.write_text(json.dumps(m))
 
-    proc = subprocess.run([sys.executable, "-m", "rimcad", "check", str(build_copy)], capture_output=True, text=True)
-    assert proc.returncode == 1, proc.stderr
-    assert "Traceback" not in proc.stdout + proc.stderr and proc.stderr == ""
     failed = {(f.artifact, f.check) for f in check_build(build_copy).failures}
     n = len(m["artifacts"]) - 1
     assert {("index_middle", "stl readable"), ("ring_distal", "stl readable"),
@@ -299,6 +296,9 @@ def test_a_manifest_of_the_wrong_shape_is_a_failed_row(build_copy, damage, row):
     report = check_build(build_copy)
     assert not report.ok and row in {f.check for f in report.failures}
     assert all("root:" not in f.detail for f in report.findings)
+    proc = subprocess.run([sys.executable, "-m", "rimcad", "check", str(build_copy)], capture_output=True, text=True)
+    assert proc.returncode == 1 and proc.stderr == "" and "Traceback" not in proc.stdout
+    assert row in proc.stdout and "root:" not in proc.stdout
 
 
 def test_damaged_resolved_parameters_are_a_failed_row(build_copy):
