@@ -165,12 +165,25 @@ def palm_cast(geom: PalmGeometry, m: MoldSpec):
     feeders = [Feeder(kind, (x, y0, z), (x, y_top + 1.0, z), d) for kind, x, y0, z, d in _high_points(geom, m)]
     blade = pocket_solid(geom, blo[0] - m.collar_mm)  # with a tab past the mold to pull it by
     dorsal = (block ^ below) - union(sockets) - bolts
-    cover = union([block - below, *keys]) - union([full, blade, bolts, *(feeder_solid(f) for f in feeders)])
+    cover = _cover(block, below, full, keys, [blade, bolts, *(feeder_solid(f) for f in feeders)])
     dorsal, cover = _without_slivers(dorsal), _without_slivers(cover)
     name = geom.name
     return skin, [Piece(f"{name}_mold_dorsal", "dorsal", dorsal, (0.0, -1.0, 0.0)),
                   Piece(f"{name}_mold_palmar", "palmar", cover, (0.0, 1.0, 0.0), feeders),
                   Piece(f"{name}_mold_pocket_core", "pocket_core", blade, (-1.0, 0.0, 0.0))]
+
+
+def _cover(block, below, pad_solid, keys, cuts):
+    """The cover: the block above the parting surface and off the pad, with its keys, less the
+    channels, bolts and blade (``cuts``).
+
+    The pad and the solid under the parting surface share the inner face, vertex for vertex and
+    triangle for triangle: cut from the block together, that face cancels exactly. Cut one after
+    the other, the second meets the first's result, whose nearly coplanar triangles the boolean
+    has already merged and split anew within float32's tolerance, and the two triangulations of
+    one surface leave a shell between them (a 3e-6 mm thick sliver of 1.5e-5 mm³ under a
+    188 × 86 mm left hand's palm)."""
+    return union([block - union([below, pad_solid]), *keys]) - union(cuts)
 
 
 # A shell smaller than this (mm³) is a boolean's leftover, not a piece of the mold.
