@@ -29,7 +29,7 @@ OVERLAP_FRACTION = 1e-5
 OVERLAP_MIN_MM3 = 0.01
 # A piece's face lies on the skin if its centroid is this close (float32 vertices, STL).
 SURFACE_MM = 1e-3
-NEAREST = 64  # candidate triangles per point, by centroid (32 missed a face on a 209 mm hand's middle sleeve)
+NEAREST = 64  # candidate triangles per point, by centroid, at first (doubled while one may lie beyond)
 FACING = 0.99  # a face casts the skin's face it lies on when their normals are opposite
 REFINE_MM = 3.0  # longest edge of both meshes for these tests
 CHUNK = 4096
@@ -115,17 +115,27 @@ def on_surface(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray, fa
     centroid = tri.mean(axis=1)
     fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     fn /= np.maximum(np.linalg.norm(fn, axis=1), 1e-300)[:, None]
+    # A triangle within SURFACE_MM of a point has its centroid within this of it: the nearest
+    # centroids are searched until they lie beyond it (a long thin triangle's centroid can rank
+    # far down the list of a point on it: 84th on a 188 mm hand's palm cover).
+    reach = float(np.linalg.norm(tri - centroid[:, None], axis=2).max()) + SURFACE_MM
     tree = cKDTree(centroid)
     out = np.zeros(len(points), bool)
     near, _ = tree.query(points, k=1)
-    todo = np.nonzero(near <= REFINE_MM)[0]  # farther than a face's size from every centroid: off
+    todo = np.nonzero(near <= reach)[0]
     k = min(NEAREST, len(tri))
-    for i in range(0, len(todo), CHUNK):
-        idx = todo[i:i + CHUNK]
-        cand = tree.query(points[idx], k=k)[1].reshape(len(idx), k)
-        dist = _closest(points[idx], tri[cand])
-        opposite = np.einsum("ni,nki->nk", normals[idx], fn[cand]) < -FACING
-        out[idx] = np.any((dist <= SURFACE_MM) & opposite, axis=1)
+    while len(todo):
+        unsure = []
+        step = max(1, CHUNK * NEAREST // k)  # the same memory whatever k
+        for i in range(0, len(todo), step):
+            idx = todo[i:i + step]
+            far, cand = (a.reshape(len(idx), k) for a in tree.query(points[idx], k=k))
+            dist = _closest(points[idx], tri[cand])
+            opposite = np.einsum("ni,nki->nk", normals[idx], fn[cand]) < -FACING
+            out[idx] = np.any((dist <= SURFACE_MM) & opposite, axis=1)
+            unsure.append(idx[~out[idx] & (far[:, -1] <= reach)])  # a candidate may lie beyond k
+        todo = np.concatenate(unsure) if k < len(tri) else todo[:0]
+        k = min(2 * k, len(tri))
     return out
 
 
