@@ -27,7 +27,8 @@ between neighbouring rays, each down to the floor the skeleton's clearance check
 hardware does not scale: the Nitinol wire and its bore, crimp sleeves, tendon and channel,
 bearing, shaft and screws, nor the print's minimum wall and the alignment tongue, which the
 printer sets. A hand that breaks any rule of :mod:`rimcad.params.rules`,
-:mod:`rimcad.skeleton.walls` or the clearance check is refused, and the refusal names the
+:mod:`rimcad.skeleton.walls` or the clearance check, or whose mold pieces do not fit the
+printer's bed (:func:`molds_fit_the_bed`), is refused, and the refusal names the
 measurement to change and the limit it crosses (found by bisection on those same rules, or for
 the breadth read off the gaps' floors, so the guard rails are the design's own and never a
 second copy of them).
@@ -372,6 +373,18 @@ def _with_gaps(f: Factors, b: float, fl: GapFloors) -> Factors:
     return dataclasses.replace(f, breadth=b, gaps=gaps)
 
 
+def at_breadth(base: HandSpec, f: Factors, b: float) -> Factors:
+    """The factors the breadth's solve gives at breadth factor ``b`` (``f`` from the lengths):
+    every gap with the breadth for a hand broader than its lengths, else each gap with it and
+    none below its floor (searched for ``b`` below 1). The breadth in mm rises monotonically with
+    ``b``, so this is the sizing's map from a breadth to a hand, parameterised by the factor
+    the solve's bisection finds: a sweep over hands samples ``b`` without paying for a
+    bisection per hand."""
+    if b >= max(1.0, f.length, *f.fingers.values()):
+        return dataclasses.replace(f, breadth=b, gaps=None)
+    return _with_gaps(f, b, gap_floors(base, f, narrow=b < 1.0))
+
+
 def _solve_breadth(base: HandSpec, f: Factors, target: float) -> Factors:
     """The breadth factor that gives ``target`` (mm). The breadth rises monotonically with the
     factor (piecewise linearly: a gap at its floor stops), so it is solved by bisection; the
@@ -380,25 +393,24 @@ def _solve_breadth(base: HandSpec, f: Factors, target: float) -> Factors:
     spread = _solve(base, f, "breadth", "hand_breadth_mm", target)  # affine while no gap stops
     if spread.breadth >= max(1.0, f.length, *f.fingers.values()):
         return spread
-    wide = gap_floors(base, f, narrow=False)
 
-    def at(b: float, fl: GapFloors) -> float:
-        return measure(parse_hand(scaled_tree(base, _with_gaps(f, b, fl)), base.source, check=False))["hand_breadth_mm"]
+    def at(b: float) -> float:
+        return measure(parse_hand(scaled_tree(base, at_breadth(base, f, b)), base.source, check=False))["hand_breadth_mm"]
 
-    one = at(1.0, wide)
+    one = at(1.0)
     if target == one:
-        return _with_gaps(f, 1.0, wide)
+        return at_breadth(base, f, 1.0)
     if target < one:
         return _solve_narrow(base, f, target)
     lo, hi = 1.0, 2.0
-    while at(hi, wide) < target:
+    while at(hi) < target:
         lo, hi = hi, hi * 2
     for _ in range(80):
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if at(mid, wide) < target else (lo, mid)
+        lo, hi = (mid, hi) if at(mid) < target else (lo, mid)
         if hi - lo < 1e-13:
             break
-    return _with_gaps(f, hi, wide)
+    return at_breadth(base, f, hi)
 
 
 def _solve_narrow(base: HandSpec, f: Factors, target: float) -> Factors:
@@ -408,7 +420,7 @@ def _solve_narrow(base: HandSpec, f: Factors, target: float) -> Factors:
     fl = gap_floors(base, f)
 
     def trial(b: float) -> Factors:
-        return _with_gaps(f, b, fl)
+        return at_breadth(base, f, b)
 
     def at(b: float) -> float:
         return measure(parse_hand(scaled_tree(base, trial(b)), base.source, check=False))["hand_breadth_mm"]
@@ -501,16 +513,43 @@ def _lay_out_gaps(old: dict, new: dict, f: Factors) -> None:
 
 
 def _make(base: HandSpec, m: Measurements, name: str, side: str, source: str, base_m: dict) -> HandSpec:
+    return validated(base, factors(base, m, base_m), name, side, source)
+
+
+def validated(base: HandSpec, f: Factors, name: str, side: str, source: str | None = None) -> HandSpec:
+    """The base scaled by ``f``, checked by every rule the sizing holds a hand to (raises
+    InputError naming the rule it breaks)."""
     from rimcad.skeleton import build_skeleton  # the minimum-wall rules live with the layout
 
-    f = factors(base, m, base_m)
-    spec = parse_hand(scaled_tree(base, f, name, side), source)
+    spec = parse_hand(scaled_tree(base, f, name, side), source or base.source)
     skeleton = build_skeleton(spec)
     if f.gaps is not None:  # the rays closed up: they must still clear each other
         from rimcad.skeleton.clearance import check_clearance
 
         check_clearance(skeleton, skip=gap_floors(base, dataclasses.replace(f, breadth=1.0, gaps=None), False).held)
+    molds_fit_the_bed(skeleton)
     return spec
+
+
+def molds_fit_the_bed(skeleton) -> None:
+    """Every mold piece lies on the printer's bed (``print.bed_mm``) as the print plates lay it
+    (rimcad.plates.layout, the build's own rule, on the pieces the build makes): the palm's
+    mold grows with the hand's length and breadth, and a hand whose mold cannot be printed is
+    refused here, before anything is built, rather than at the plates after every part is made.
+    (The printed parts are far smaller: the carpal block, the largest, is 22 mm wide at the
+    base's breadth.)"""
+    from rimcad.molds.artifact import make_cast
+    from rimcad.molds.plan import geometries
+    from rimcad.plates import PrintItem, layout
+
+    spec = skeleton.spec
+    items, meshes = [], {}
+    for geom in geometries(skeleton):
+        for piece in make_cast(geom, spec.skin.mold)[1]:
+            mesh = piece.solid.to_mesh()
+            meshes[piece.name] = (np.asarray(mesh.vert_properties, dtype=float)[:, :3], np.asarray(mesh.tri_verts))
+            items.append(PrintItem(piece.name, "molds", Path(piece.name), "", tuple(piece.pull)))
+    layout(items, spec.bed_mm, meshes, spec.source)
 
 
 def scale_hand(base: HandSpec, m: Measurements, name: str, side: str | None = None, source: str | None = None,
