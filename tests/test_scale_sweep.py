@@ -1,18 +1,21 @@
-"""The sweep's hardest end built whole (issue 6): the smallest hand the design makes over the
-ANSUR II range (a 5th-percentile woman's length at the narrowest breadth at that length) as a
-left hand, where the gaps between the rays are at their clearance and every part is mirrored.
+"""Sized hands built whole: the sweep's hardest end, the smallest hand the design makes over
+the ANSUR II range (a 5th-percentile woman's length at the narrowest breadth at that length) as
+a left hand, where the gaps between the rays are at their clearance and every part is mirrored;
+and 188 × 86 mm left, a hand inside the range whose palm cover once came out in two shells
+(tests/test_sizing_property.py holds forty more hands to the cheap levels of the same checks).
 The largest (a 95th-percentile man's length and breadth, right) is checked at the skeleton's
 level with the rest of the sweep: its sections only grow, and the default right hand is built
 whole by every test run already (a whole build of it cost the suite two more minutes).
 
-It is built once (about 20-30 s with two workers) and checked as `rimcad check` and
-`rimcad sim` would: every part, skin and mold piece a sound mesh (watertight, consistently
-wound with a positive volume, i.e. outward normals, one shell, manifold3d accepts it, the
-manifest's volume), every mold set castable (pieces apart, cavity = skin within 1 %, every skin
-face cast, no undercut, each piece pulls free), every skin fits its skeleton, the MJCF compiles
-and its fingertips follow the skeleton's forward kinematics; the narrowest hand's parts also
-clear each other and its tendons run free over the range of motion (the guard rail's claim).
-The cheap levels of the whole sweep, both sides, are tests/test_scale.py.
+Each is built once (about 20-30 s with two workers) and `rimcad check` passes on it whole
+(check_build, which the tests below read): every part, skin and mold piece a sound mesh
+(watertight, consistently wound with a positive volume, i.e. outward normals, one shell,
+manifold3d accepts it, the manifest's volume), every mold set castable (pieces apart, cavity =
+skin within 1 %, every skin face cast, no undercut, each piece pulls free), every skin fits its
+skeleton, the parts clear each other and the tendons run free over the range of motion (for the
+narrowest hand, the guard rail's claim); the MJCF compiles and its fingertips follow the
+skeleton's forward kinematics, as `rimcad sim` checks. The cheap levels of the whole sweep,
+both sides, are tests/test_scale.py.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from test_scale import NARROWEST_MM, SHORTEST
 # Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
 pytestmark = pytest.mark.xdist_group("test_scale_sweep")
 
-EXTREMES = {"smallest_left": (SHORTEST, NARROWEST_MM[SHORTEST], "left")}
+EXTREMES = {"smallest_left": (SHORTEST, NARROWEST_MM[SHORTEST], "left"), "188x86_left": (188.0, 86.0, "left")}
 
 
 @pytest.fixture(scope="module", params=list(EXTREMES))
@@ -43,16 +46,12 @@ def extreme(request, tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def meshes(extreme):
-    from rimcad.check import check_files
+def report(extreme):
+    """`rimcad check` on the build, whole."""
+    from rimcad.check import check_build
 
     _, result = extreme
-    artifacts = result_manifest(result)["artifacts"]
-    out = {}
-    for a in artifacts:
-        if a["kind"] in ("part", "skin", "mold"):
-            out[a["name"]] = (a, *check_files(result.out_dir, a["name"], a))
-    return out
+    return check_build(result.out_dir)
 
 
 def result_manifest(result) -> dict:
@@ -72,29 +71,26 @@ def test_the_extremes_are_the_sizes_asked_for(extreme):
                                                                 pytest.approx(breadth, abs=1e-6))
 
 
-def test_every_part_skin_and_mold_piece_is_a_sound_mesh(extreme, meshes):
-    kinds = [a["kind"] for a, _, _ in meshes.values()]
-    assert (kinds.count("part"), kinds.count("skin"), kinds.count("mold")) == (20, 6, 18)
-    failed = [f"{f.artifact}: {f.check}: {f.detail}" for _, found, _ in meshes.values() for f in found if not f.ok]
-    assert not failed
-    for name, (a, found, solid) in meshes.items():
-        assert solid is not None and solid.volume() > 0, name
-        assert {"watertight", "consistent winding", "positive volume", "one shell"} <= {f.check for f in found}
+def test_rimcad_check_passes(report):
+    assert report.ok, [f"{f.artifact}: {f.check}: {f.detail}" for f in report.failures]
 
 
-def test_every_mold_set_casts_its_skin_and_every_skin_fits(extreme, meshes):
-    from rimcad.molds.report import check_casts
-    from rimcad.skeleton import build_skeleton
-
+def test_every_part_skin_and_mold_piece_is_a_sound_mesh(extreme, report):
     _, result = extreme
-    skeleton = build_skeleton(result.spec)
-    parts = {n: solid for n, (a, _, solid) in meshes.items() if a["kind"] == "part"}
-    findings = check_casts(result.out_dir, skeleton, result_manifest(result)["artifacts"], parts)
-    failed = [f"{f.artifact}: {f.check}: {f.detail}" for f in findings if not f.ok]
-    assert not failed
-    checks = {f.check for f in findings}
-    assert {"cavity equals skin", "pulls free", "mold pieces apart", "skin fits the skeleton"} <= checks
-    assert sum(f.check == "cavity equals skin" for f in findings) == 6
+    artifacts = [a for a in result_manifest(result)["artifacts"] if a["kind"] in ("part", "skin", "mold")]
+    kinds = [a["kind"] for a in artifacts]
+    assert (kinds.count("part"), kinds.count("skin"), kinds.count("mold")) == (20, 6, 18)
+    for a in artifacts:
+        found = {f.check: f.ok for f in report.findings if f.artifact == a["name"]}
+        sound = ("watertight", "consistent winding", "positive volume", "one shell", "manifold3d accepts")
+        assert all(found.get(c) for c in sound), (a["name"], found)
+
+
+def test_every_mold_set_casts_its_skin_and_every_skin_fits(report):
+    checks = [f.check for f in report.findings]
+    assert {"cavity equals skin", "pulls free", "mold pieces apart", "skin fits the skeleton"} <= set(checks)
+    assert checks.count("cavity equals skin") == 6 and checks.count("skin fits the skeleton") == 6
+    assert "mold set castable" not in checks  # a set the check had to skip
 
 
 def test_the_model_compiles_and_its_fingertips_follow_the_skeleton(extreme):
@@ -116,10 +112,12 @@ def test_the_small_thumbs_tendons_pull_and_its_palm_squeezes_as_the_default_does
     (Its fingers reach and hold their couplings too, but the index's and middle's skins press on
     their neighbours' at the narrowest gaps, and their friction keeps those fingers from coming
     back within 5° of neutral: see the README's per-user hands.)"""
+    name, result = extreme
+    if name != "smallest_left":
+        pytest.skip("the claim is about the smallest thumb")
     from rimcad.sim import checks as simchecks
     from rimcad.sim.mjcf import HAND_FILE, read_build
 
-    _, result = extreme
     build = read_build(result.out_dir)
     _, models = simchecks.check_compiles(build)
     pulls, _ = simchecks.check_pulls(models[HAND_FILE], build)
@@ -157,24 +155,10 @@ def test_a_left_hands_joints_carry_lh_names_and_flex_toward_the_palm(extreme):
     assert np.sign(thumb[2]) == (-1 if side == "left" else 1)
 
 
-def test_the_narrowest_hand_clears_itself_and_its_tendons_run_free(extreme, meshes):
-    """The breadth's guard rail says the rays may close this far and no further: the meshes
-    agree, over `rimcad check`'s grid of finger poses (MCP × PIP, the rolling CMCs at half and
-    full range). The thumb's poses are left to `rimcad check` itself (the skeleton's clearance
-    check covers them when the guard rail is found, and the thumb moves with the index)."""
-    name, result = extreme
-    if name != "smallest_left":
-        pytest.skip("the guard rail's claim is about the narrowest hand")
-    from rimcad.mesh.interference import check_interference, pose_grid
-    from rimcad.mesh.tendons import check_tendon_paths
-    from rimcad.skeleton import build_skeleton
-
-    skeleton = build_skeleton(result.spec)
-    parts = {n: solid for n, (a, _, solid) in meshes.items() if a["kind"] == "part"}
-    neutral_thumb = ((0.0, 0.0, 0.0), 0.0, 0.0)
-    poses = [p for p in pose_grid(skeleton) if p[1] == neutral_thumb]
-    assert len(poses) >= 49 + 18  # the MCP × PIP grid and the CMC corners (and the thumb-straight repeat)
-    findings = check_interference(skeleton, parts, poses) + check_tendon_paths(skeleton, parts, poses)
-    failed = [f"{f.artifact}: {f.check}: {f.detail}" for f in findings if not f.ok]
-    assert not failed
-    assert sum(f.check == "no interpenetration" for f in findings) > 100
+def test_the_hand_clears_itself_and_its_tendons_run_free(report):
+    """The breadth's guard rail says the rays may close this far and no further: on the
+    narrowest hand the meshes agree, over `rimcad check`'s pose grid (MCP × PIP, the rolling
+    CMCs at half and full range, the thumb's poses)."""
+    checks = [f.check for f in report.findings]
+    assert "interference across the ROM" not in checks  # skipped for want of a part's mesh
+    assert checks.count("no interpenetration") > 100 and checks.count("tendon path free") > 0
