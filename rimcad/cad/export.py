@@ -10,14 +10,13 @@ from pathlib import Path
 
 import cadquery as cq
 import numpy as np
-import trimesh
 from OCP.BRepMesh import BRepMesh_IncrementalMesh
 from OCP.BRepTools import BRepTools
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.Interface import Interface_Static
 from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
 
-from rimcad.mesh.weld import weld
+from rimcad.mesh.weld import stl_bytes, weld
 from rimcad.params.schema import MeshSpec
 
 # STEP's FILE_NAME carries a time stamp and OCCT numbers each PRODUCT per process; a fixed
@@ -104,8 +103,7 @@ def triangulate(solid: cq.Solid, mesh: MeshSpec) -> tuple[np.ndarray, np.ndarray
 
 
 def write_stl(solid: cq.Solid, path: Path, name: str, mesh: MeshSpec) -> None:
-    v, f = triangulate(solid, mesh)
-    path.write_bytes(trimesh.Trimesh(v, f, process=False).export(file_type="stl"))
+    path.write_bytes(stl_bytes(*triangulate(solid, mesh)))
 
 
 WRITERS = {"step": write_step, "stl": write_stl}

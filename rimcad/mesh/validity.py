@@ -1,4 +1,5 @@
-"""Mesh validity: closed, consistently wound, one shell, positive volume, accepted by manifold3d."""
+"""Mesh validity: closed, consistently wound, one shell, positive volume, no sliver facets,
+accepted by manifold3d."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ from dataclasses import dataclass
 import manifold3d
 import numpy as np
 import trimesh
+
+from rimcad.mesh.weld import SLIVER_HEIGHT_MM, facet_heights
 
 # The STL's volume may differ from the B-rep's by the chordal error of the tessellation;
 # 1 % is the bar set for the build (issue: four finger rays, item 7).
@@ -61,6 +64,9 @@ def check_mesh(name: str, mesh: trimesh.Trimesh, expected_volume_mm3: float | No
         err = abs(volume - expected_volume_mm3) / expected_volume_mm3
         out.append(Finding(name, "volume matches manifest", err <= VOLUME_TOLERANCE,
                            f"{volume:.1f} vs {expected_volume_mm3:.1f} mm³ ({err:.2%}, limit {VOLUME_TOLERANCE:.0%})"))
+    lowest = float(facet_heights(mesh.vertices, mesh.faces).min()) if len(mesh.faces) else 0.0
+    out.append(Finding(name, "no sliver facets", lowest >= SLIVER_HEIGHT_MM,
+                       f"lowest facet {lowest * 1000:.2f} µm high (limit {SLIVER_HEIGHT_MM * 1000:g} µm)"))
     refused = manifold_status(mesh)
     out.append(Finding(name, "manifold3d accepts", refused is None, refused or "NoError"))
     return out

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import manifold3d
 import numpy as np
-import trimesh
 
 from rimcad.atomic import atomic_path
+from rimcad.mesh.weld import stl_bytes as mesh_stl_bytes
 from rimcad.molds.checks import cavity
 from rimcad.molds.layout import SleeveGeometry
 from rimcad.molds.pieces import Piece, sleeve_mold, sleeve_skin
@@ -19,8 +19,13 @@ from rimcad.params.schema import MeshSpec, MoldSpec
 
 def stl_bytes(solid: manifold3d.Manifold) -> bytes:
     m = solid.to_mesh()
-    mesh = trimesh.Trimesh(np.asarray(m.vert_properties, dtype=float)[:, :3], np.asarray(m.tri_verts), process=False)
-    return mesh.export(file_type="stl")
+    return mesh_stl_bytes(np.asarray(m.vert_properties, dtype=float)[:, :3], np.asarray(m.tri_verts))
+
+
+def _facets(stl: bytes) -> int:
+    """The facet count a binary STL declares (after its 80-byte header): the file's triangles,
+    which the sliver clean-up may make fewer than the Manifold's."""
+    return int.from_bytes(stl[80:84], "little")
 
 
 def _write(path: Path, data: bytes) -> str:
@@ -56,16 +61,18 @@ def build_cast(geom, mold: MoldSpec, mesh: MeshSpec, skin_files: dict[str, Path]
         out["skin"]["volume_mm3"] = solid.Volume()
     else:
         out["skin"]["volume_mm3"] = skin.volume()
-    out["skin"]["sha256"]["stl"] = _write(skin_files["stl"], stl_bytes(skin))
-    out["skin"]["triangles"] = skin.num_tri()
+    data = stl_bytes(skin)
+    out["skin"]["sha256"]["stl"] = _write(skin_files["stl"], data)
+    out["skin"]["triangles"] = _facets(data)
     out["skin"]["watertight"] = skin.status() == manifold3d.Error.NoError
     volume, overfill = cavity(skin, {p.name: (p.solid, p.pull) for p in pieces}, [f for p in pieces if p.role == "palmar" for f in p.feeders])
     out["skin"]["overfill_mm3"] = overfill
     for p in pieces:
+        data = stl_bytes(p.solid)
         out["pieces"][p.name] = {
-            "role": p.role, "pull": list(p.pull), "volume_mm3": p.solid.volume(), "triangles": p.solid.num_tri(),
+            "role": p.role, "pull": list(p.pull), "volume_mm3": p.solid.volume(), "triangles": _facets(data),
             "watertight": p.solid.status() == manifold3d.Error.NoError,
-            "sha256": {"stl": _write(mold_files[p.name], stl_bytes(p.solid))},
+            "sha256": {"stl": _write(mold_files[p.name], data)},
             "feeders": [{"kind": f.kind, "start": list(f.start), "end": list(f.end), "diameter_mm": f.diameter_mm}
                         for f in p.feeders]}
     if geom.kind == "palm":

@@ -1,0 +1,119 @@
+"""Every STL the build writes (parts, skins, mold pieces) is clean: admesh, a repair tool
+nobody here wrote, finds nothing to fix, and no facet is a sliver."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+
+import numpy as np
+import pytest
+import trimesh
+
+from outside import need
+from rimcad.mesh.validity import check_mesh, load_stl
+from rimcad.mesh.weld import SLIVER_HEIGHT_MM, facet_heights, remove_slivers, stl_bytes
+
+# What admesh counts as repaired (its "Processing Statistics"); each must be 0 on a clean STL.
+REPAIRS = ("Degenerate facets", "Edges fixed", "Facets removed", "Facets added", "Facets reversed",
+           "Backwards edges", "Normals fixed")
+
+
+def admesh_repairs(admesh: str, paths) -> dict[str, dict[str, int]]:
+    """admesh's repair counters per file (one run for all of them: it reads each in turn)."""
+    out = {}
+    for path in paths:
+        text = subprocess.run([admesh, str(path)], capture_output=True, text=True, check=True).stdout
+        counts = {k: int(m.group(1)) for k in REPAIRS if (m := re.search(rf"^{k}\s*:\s*(\d+)", text, re.M))}
+        assert set(counts) == set(REPAIRS), f"{path.name}: unexpected admesh output\n{text}"
+        counts["parts"] = int(re.search(r"Number of parts\s*:\s*(\d+)", text).group(1))
+        counts["disconnected"] = int(re.search(r"Total disconnected facets\s*:\s*(\d+)\s+(\d+)", text).group(1))
+        out[path.name] = counts
+    return out
+
+
+def _stls(built):
+    return sorted(built.out_dir.rglob("*.stl")) + sorted(built.molds_dir.rglob("*.stl"))
+
+
+def test_admesh_finds_nothing_to_fix_on_any_stl_of_the_build(built):
+    admesh = need("admesh")
+    paths = _stls(built)
+    assert len(paths) == 20 + 6 + 18  # parts, skins, mold pieces
+    dirty = {name: c for name, c in admesh_repairs(admesh, paths).items()
+             if any(c[k] for k in REPAIRS) or c["parts"] != 1 or c["disconnected"]}
+    assert not dirty, dirty
+
+
+def test_no_stl_of_the_build_has_a_sliver_facet(built):
+    lowest = {p.name: float(facet_heights(m.vertices, m.faces).min()) for p in _stls(built) for m in [load_stl(p)]}
+    assert min(lowest.values()) >= SLIVER_HEIGHT_MM, sorted(lowest.items(), key=lambda kv: kv[1])[:5]
+
+
+def _with_a_sliver(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh with one edge split 0.1 µm from its end: two needle facets, still closed."""
+    v, f = np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces).copy()
+    a, b, c = f[0]
+    j = next(i for i, t in enumerate(f) if i and a in t and b in t)
+    d = next(x for x in f[j] if x not in (a, b))
+    p = len(v)
+    v = np.vstack([v, v[a] + (v[b] - v[a]) * (1e-4 / np.linalg.norm(v[b] - v[a]))])
+    faces = [t for i, t in enumerate(f.tolist()) if i not in (0, j)]
+    faces += [[a, p, c], [p, b, c], [b, p, d], [p, a, d]]
+    return v, np.array(faces)
+
+
+def test_slivers_put_back_fail_both_checks_and_the_writer_removes_them(skeleton, tmp_path):
+    """The defect put back: middle_proximal's tessellation written as it was before the clean-up
+    (welded, exported as is) has slivers; admesh repairs their normals and check_mesh fails.
+    The build's writer, from the same triangles, passes both."""
+    admesh = need("admesh")
+    pytest.importorskip("cadquery")
+    from rimcad.cad.export import triangulate
+    from rimcad.cad.part import make_part
+
+    solid = make_part(next(p for p in skeleton.parts() if p.name == "middle_proximal"))
+    v, f = triangulate(solid, skeleton.spec.mesh)
+    raw, clean = tmp_path / "raw.stl", tmp_path / "clean.stl"
+    raw.write_bytes(trimesh.Trimesh(v, f, process=False).export(file_type="stl"))
+    clean.write_bytes(stl_bytes(v, f))
+    found = {x.check: x for x in check_mesh("raw", load_stl(raw), solid.Volume())}
+    assert found["watertight"].ok and not found["no sliver facets"].ok, found["no sliver facets"].detail
+    assert admesh_repairs(admesh, [raw])["raw.stl"]["Normals fixed"] > 0
+
+    found = check_mesh("clean", load_stl(clean), solid.Volume())
+    assert all(x.ok for x in found), [x.detail for x in found if not x.ok]
+    assert not any(admesh_repairs(admesh, [clean])["clean.stl"][k] for k in REPAIRS)
+
+
+def _with_a_cap(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh with a vertex 1 µm inside its first facet's first edge, fanned: one cap facet."""
+    v, f = np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces).copy()
+    a, b, c = f[0]
+    mid = (v[a] + v[b]) / 2
+    p = len(v)
+    v = np.vstack([v, mid + (v[c] - mid) * (1e-3 / np.linalg.norm(v[c] - mid))])
+    return v, np.vstack([f[1:], [[a, p, c], [p, b, c], [a, b, p]]])
+
+
+def _farthest_from(mesh: trimesh.Trimesh, points: np.ndarray) -> float:
+    """The largest distance from a point to the mesh's surface (every pair: small meshes)."""
+    tris = np.tile(mesh.triangles, (len(points), 1, 1))
+    pts = np.repeat(points, len(mesh.faces), axis=0)
+    gap = np.linalg.norm(trimesh.triangles.closest_point(tris, pts) - pts, axis=1)
+    return float(gap.reshape(len(points), -1).min(axis=1).max())
+
+
+def test_removing_slivers_keeps_a_mesh_closed_and_in_place():
+    """A needle and a cap on a finely divided box: every facet ends above the bar, the mesh
+    closed, every vertex it had within the bar of the new surface."""
+    box = trimesh.creation.box((10.0, 10.0, 10.0))
+    mesh = trimesh.Trimesh(*trimesh.remesh.subdivide_to_size(box.vertices, box.faces, 4.0))
+    for damaged in (_with_a_sliver(mesh), _with_a_cap(mesh)):
+        assert facet_heights(*damaged).min() < SLIVER_HEIGHT_MM
+        v, f = remove_slivers(*damaged)
+        out = trimesh.Trimesh(v, f, process=False)
+        assert facet_heights(v, f).min() >= SLIVER_HEIGHT_MM
+        assert out.is_watertight and out.is_winding_consistent and out.body_count == 1
+        assert _farthest_from(out, damaged[0]) < SLIVER_HEIGHT_MM
+        assert abs(out.volume - box.volume) < 1e-5 * box.volume
