@@ -84,6 +84,14 @@ def output_dirs(spec: HandSpec, root: str | Path | None) -> tuple[Path, Path]:
     return base / "out" / spec.name, base / "molds" / spec.name
 
 
+def _assembly_brep(parts: list[dict]) -> dict | None:
+    """The assembly STEP holds every part's solid as its own STEP file holds it."""
+    breps = [a.get("brep") for a in parts]
+    if not breps or None in breps:
+        return None
+    return {key: sum(b[key] for b in breps) for key in ("solids", "faces", "volume_mm3")}
+
+
 def _sha256(path: Path) -> str | None:
     try:
         return hashlib.sha256(path.read_bytes()).hexdigest()
@@ -298,6 +306,8 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             "segment": part.segment,
             "files": files,
             "sha256": res["sha256"] if res else old["sha256"],
+            # The solid written to the STEP file (unrounded): what a reader must find again.
+            "brep": res["brep"] if res else old.get("brep"),
             "volume_mm3": round(volume, 3),
             "mass_g": round(volume * density / 1000.0, 3),
             "material": spec.print_material.name,
@@ -313,7 +323,8 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
         write_bytes(out_dir / assembly_files["glb"], glb_bytes(skeleton, stl))
     artifacts.append({"name": assembly_name, "kind": "assembly", "files": assembly_files,
                       "sha256": {fmt: _sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
-                      "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key})
+                      "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key,
+                      "brep": _assembly_brep(artifacts)})
     artifacts += cast_artifacts
     artifacts.append(write_plates(plates, out_dir, spec.name, spec.bed_mm))
     skins = [a for a in artifacts if a["kind"] == "skin"]

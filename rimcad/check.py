@@ -68,6 +68,9 @@ def check_build(folder: Path) -> Report:
             report.findings += _features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
     for entry in (a for a in artifacts if a.get("kind") == "assembly"):
         report.findings += _assembly(folder, entry, set(expected))
+    from rimcad.cad.readback import check_step_files  # runs the kernel in its own process only
+
+    report.findings += check_step_files(folder, artifacts)
     boms = [a for a in artifacts if a.get("kind") == "bom"]
     add(Finding("manifest", "bill of materials listed", len(boms) == 1, f"{len(boms)} bom entries, 1 expected"))
     for entry in boms:

@@ -20,10 +20,10 @@ def build_part(part: PartGeometry, mesh: MeshSpec, files: dict[str, Path]) -> di
     t0 = time.perf_counter()
     solid = make_part(part)
     t_solid = time.perf_counter() - t0
-    digests = {}
+    digests, written = {}, {}
     for fmt, path in files.items():
         with atomic_path(path) as tmp:
-            WRITERS[fmt](solid, tmp, part.name, mesh)
+            written[fmt] = WRITERS[fmt](solid, tmp, part.name, mesh)
             digests[fmt] = hashlib.sha256(tmp.read_bytes()).hexdigest()
     stl = trimesh.load_mesh(files["stl"], file_type="stl") if "stl" in files else None
     return {
@@ -31,5 +31,6 @@ def build_part(part: PartGeometry, mesh: MeshSpec, files: dict[str, Path]) -> di
         "watertight": bool(stl.is_watertight) if stl is not None else None,
         "triangles": int(len(stl.faces)) if stl is not None else None,
         "sha256": digests,
+        "brep": written.get("step"),
         "seconds": {"solid": t_solid, "total": time.perf_counter() - t0},
     }

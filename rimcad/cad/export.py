@@ -14,8 +14,10 @@ from OCP.BRepMesh import BRepMesh_IncrementalMesh
 from OCP.BRepTools import BRepTools
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.Interface import Interface_Static
+from OCP.ShapeCustom import ShapeCustom
 from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
 
+from rimcad.cad.readback import brep_measures
 from rimcad.mesh.weld import stl_bytes, weld
 from rimcad.params.schema import MeshSpec
 
@@ -77,15 +79,34 @@ def _sorted_styles(text: str) -> str:
     return text[:start] + "".join(_REF.sub(fix, e) for e in ordered) + text[end:]
 
 
-def write_step(solid: cq.Solid, path: Path, name: str, mesh: MeshSpec) -> None:
+def unambiguous_surfaces(shape):
+    """The shape with every face on a surface of revolution carried by an exact (rational)
+    B-spline patch spanning that face alone.
+
+    A tendon channel's rounded corner is a piece of a sphere made by turning the whole profile
+    circle about an axis through its centre; each of the two circles that bound it is the same
+    curve half a turn further on. A STEP file carries only the surface and the edges, so a
+    reader rebuilding the face's parameter range can take the rest of the sphere instead: OCCT's
+    own reader did on 14 of the 20 parts (a 90° corner of π/4 mm² read back as 3π/4, each part
+    π/6 or π/2 mm³ larger than written). On a patch that covers the face only, the edges bound
+    one region and the file reads back as the solid.
+    """
+    return ShapeCustom.ConvertToBSpline_s(shape, False, True, False)  # revolutions only
+
+
+def write_step(solid: cq.Solid, path: Path, name: str, mesh: MeshSpec) -> dict:
+    """Write the solid as STEP; returns its :func:`brep_measures`, the reference its read-back
+    is checked against."""
     Interface_Static.SetCVal_s("write.step.unit", "MM")
+    shape = unambiguous_surfaces(solid.wrapped)
     writer = STEPControl_Writer()
-    writer.Transfer(solid.wrapped, STEPControl_AsIs)
+    writer.Transfer(shape, STEPControl_AsIs)
     if writer.Write(str(path)) != IFSelect_RetDone:
         raise RuntimeError(f"STEP export of {name} failed")
     text = fixed_header(path.read_text(encoding="utf-8"))
     text = _PRODUCT.sub(f"PRODUCT('{name}','{name}'", text, count=1)
     path.write_text(text, encoding="utf-8")
+    return brep_measures(shape)
 
 
 def triangulate(solid: cq.Solid, mesh: MeshSpec) -> tuple[np.ndarray, np.ndarray]:

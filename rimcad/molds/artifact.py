@@ -56,7 +56,7 @@ def build_cast(geom, mold: MoldSpec, mesh: MeshSpec, skin_files: dict[str, Path]
 
         solid = make_sleeve(geom)
         with atomic_path(skin_files["step"]) as tmp:
-            write_step(solid, tmp, geom.name, mesh)
+            out["skin"]["brep"] = write_step(solid, tmp, geom.name, mesh)
             out["skin"]["sha256"]["step"] = hashlib.sha256(tmp.read_bytes()).hexdigest()
         out["skin"]["volume_mm3"] = solid.Volume()
     else:

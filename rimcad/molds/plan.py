@@ -80,6 +80,8 @@ def cast_entries(plan: CastPlan, result: dict | None, previous: dict, spec) -> l
                  "overfill_fraction": round(s["overfill_mm3"] / volume, 4)},
         "mold": list(plan.mold_files), "cache_key": plan.skin_key,
     }
+    if s.get("brep"):
+        skin["brep"] = s["brep"]  # the solid its STEP file holds: what a reader must find again
     if "air_pocket_mm3" in s:
         # The pocket once its mouth is sealed, and the silicone the seal takes (mixed apart).
         skin["air_pocket_mm3"] = round(s["air_pocket_mm3"], 1)
