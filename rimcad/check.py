@@ -157,6 +157,12 @@ def _parts_and_hand(report: Report, folder: Path, manifest: dict, artifacts: lis
             report.findings += _features(expected[name], meshes[name], skeleton.spec.tendon.diameter_mm)
     for entry in (a for a in artifacts if a.get("kind") == "assembly"):
         report.findings += _assembly(folder, entry, skeleton, artifacts)
+    from rimcad.cad.readback import check_step_files  # runs the kernel in its own process only
+
+    try:
+        report.findings += check_step_files(folder, artifacts)
+    except Exception as exc:  # noqa: BLE001 -- a reader process that died, a brep of the wrong shape
+        add(Finding("manifest", "step reads back as written", False, shorten(f"{type(exc).__name__}: {exc}", DETAIL_CHARS)))
     boms = [a for a in artifacts if a.get("kind") == "bom"]
     add(Finding("manifest", "bill of materials listed", len(boms) == 1, f"{len(boms)} bom entries, 1 expected"))
     for entry in boms:
