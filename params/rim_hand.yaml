@@ -176,6 +176,11 @@ print:
   bed_mm: [220, 220]              # design choice: the print plates' bed (x, y), a common 220 × 220 mm
                                   #   bed (Ender-3 class); the largest part, the palm's mold shell, is
                                   #   149 × 122 mm as printed (README, "Print plates")
+  infill_percent:                 # the slicer's sparse infill inside three perimeters (1.2 mm)
+    skeleton: 40                  # design choice: the rolling contacts and the M2 screws' threads
+                                  #   bear on the walls, which a denser infill backs
+    molds: 20                     # README "Printing": a mold only holds its shape while the
+                                  #   silicone cures
 
 skin:
   # Paper section 2.1.3, Fig. 3: finger and palm skins cast separately in Ecoflex 00-30; the palm

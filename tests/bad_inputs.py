@@ -130,6 +130,8 @@ BAD_INPUTS: list[BadInput] = [
              "joints.dip.rom_deg", [60.0, 30.0]),
     BadInput("bed-one-number", variant(set_key("print.bed_mm", [220])), "print.bed_mm", [220]),
     BadInput("bed-too-small", variant(set_key("print.bed_mm", [220, 20])), "print.bed_mm", [220, 20]),
+    BadInput("infill-over-solid", variant(set_key("print.infill_percent.skeleton", 120)),
+             "print.infill_percent.skeleton", 120),
     # A 3 mm minimum wall is caught by the "four minimum walls across a joint" rule, which names
     # the first joint width that is too narrow (the index DIP, 10 mm < 12 mm).
     BadInput("min-wall-too-thick", variant(set_key("print.min_wall_mm", 3.0)),

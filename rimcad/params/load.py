@@ -208,11 +208,12 @@ def parse_hand(tree: object, file: str = "<parameters>", check: bool = True) -> 
     alignment = AlignmentSpec(r.length(a, "tongue_width_mm", path), r.length(a, "tongue_height_mm", path),
                               r.length(a, "clearance_mm", path, hi=1.0))
 
-    pr = r.mapping(top["print"], "print", ("material", "density_g_cm3", "min_wall_mm"), optional=("bed_mm",))
+    pr = r.mapping(top["print"], "print", ("material", "density_g_cm3", "min_wall_mm"), optional=("bed_mm", "infill_percent"))
     print_material = MaterialSpec(r.text(pr, "material", "print"),
                                   r.number(pr, "density_g_cm3", "print", lo=0.3, hi=8.0, unit="g/cm³"))
     min_wall = r.number(pr, "min_wall_mm", "print", lo=0.4, hi=5.0, unit="mm")
     bed = _bed(r, pr)
+    infill = _infill(r, pr)
     sk = r.mapping(top["skin"], "skin", SKIN_KEYS)
     # Modulus bounds: castable skin silicones, from the softest Ecoflex (00-10, 100 % modulus
     # 55 kPa) to Dragon Skin 30 (593 kPa), with room either side.
@@ -226,7 +227,7 @@ def parse_hand(tree: object, file: str = "<parameters>", check: bool = True) -> 
 
     spec = HandSpec(name=name, side=side, joints=joints, fingers=fingers, thumb=thumb, nitinol=nitinol,
                     tendon=tendon, actuator=actuator, palm=palm, alignment=alignment, print_material=print_material,
-                    min_wall_mm=min_wall, bed_mm=bed, skin_material=skin, mesh=mesh, skin=casting, source=file)
+                    min_wall_mm=min_wall, bed_mm=bed, infill_percent=infill, skin_material=skin, mesh=mesh, skin=casting, source=file)
     if check:
         rules.check_hand(spec)
     return spec
@@ -250,6 +251,19 @@ def _bed(r: _Reader, pr: dict) -> tuple[float, float]:
     if not all(lo <= v <= hi for v in value):
         r.fail("print.bed_mm", "out of range", value, allowed)
     return (float(value[0]), float(value[1]))
+
+
+# Older parameter files without the key get the README's "Printing" 20 % for the molds and
+# params/rim_hand.yaml's 40 % for the skeleton (its comment gives the reason).
+DEFAULT_INFILL_PERCENT = {"skeleton": 40.0, "molds": 20.0}
+
+
+def _infill(r: _Reader, pr: dict) -> dict[str, float]:
+    if "infill_percent" not in pr:
+        return dict(DEFAULT_INFILL_PERCENT)
+    node = r.mapping(pr["infill_percent"], "print.infill_percent", tuple(DEFAULT_INFILL_PERCENT))
+    # 0 % prints walls and skins only (the slicer accepts it); 100 % is solid.
+    return {k: r.number(node, k, "print.infill_percent", lo=0.0, hi=100.0, unit="%") for k in DEFAULT_INFILL_PERCENT}
 
 
 def _finger(r: _Reader, node: object, finger: str) -> FingerSpec:
@@ -386,7 +400,8 @@ def dump_hand(spec: HandSpec) -> dict:
         "palm": {k: getattr(spec.palm, k) for k in PalmSpec.__dataclass_fields__},
         "alignment": {k: getattr(spec.alignment, k) for k in AlignmentSpec.__dataclass_fields__},
         "print": {"material": spec.print_material.name, "density_g_cm3": spec.print_material.density_g_cm3,
-                  "min_wall_mm": spec.min_wall_mm, "bed_mm": list(spec.bed_mm)},
+                  "min_wall_mm": spec.min_wall_mm, "bed_mm": list(spec.bed_mm),
+                  "infill_percent": dict(spec.infill_percent)},
         "skin": {"material": spec.skin_material.name, "density_g_cm3": spec.skin_material.density_g_cm3,
                  "modulus_kpa": spec.skin_material.modulus_kpa,
                  **dump_skin(spec.skin)},

@@ -123,6 +123,7 @@ RULES: tuple[tuple[str, str | tuple[str, ...], str], ...] = (
     ("actuator.*", "fixed", "stock servo and spool"),
     ("alignment.*", "fixed", "print-limited tongue and clearance"),
     ("print.bed_mm", "fixed", "the printer's bed, not the hand's size"),
+    ("print.infill_percent.*", "fixed", "a slicer setting, not the hand's size"),
     ("print.*", "fixed", "the printer's material and minimum wall"),
     ("skin.*", "fixed", "material"),
     ("mesh.*", "fixed", "export tolerances"),

@@ -245,6 +245,7 @@ class HandSpec:
     print_material: MaterialSpec
     min_wall_mm: float
     bed_mm: tuple[float, float]  # the printer's bed (x, y) the print plates are laid out on
+    infill_percent: dict[str, float]  # the slicer's sparse infill, per plate group ("skeleton", "molds")
     skin_material: SkinMaterialSpec
     mesh: MeshSpec
     skin: SkinSpec
