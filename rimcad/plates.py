@@ -16,17 +16,29 @@ every tendon's moment arm, so the arcs go in XY, i.e. the part's z axis is print
 The Nitinol bores and tendon channels run along the part's x axis, so they are printed
 horizontal, along the layers: their section is a circle across the layers, whose top bridges
 (a 0.7 mm bore sags a little at its crown, cleared with a drill of the bore's size), but
-their straightness and length, which the wire slides along, are the accurate XY moves. Which of
-the two sides goes down: the one with more flat area on the bed (it holds the part and needs
-the least support). The carpal block follows the same rule in the hand frame (its CMC 4 and 5
-seats' arcs lie within their arch roll, 12.5° at most, of its x-y plane).
+their straightness and length, which the wire slides along, are the accurate XY moves.
 
-**Orientation, mold pieces: their pull pointing into the bed.** A piece leaves the silicone
-along its pull, away from the skin, so its back faces that way: a shell lies on its flat back
-with its cavity and parting face up (the parting face, printed as the top layer, comes out
-flat and seals), a core stands on its collar (README, "Printing"). A piece that would stand more than five
-times as tall as its footprint is narrow (the palm's pocket core, a 4 mm blade) is laid on its
-broadest flat face instead: the pocket it casts is an air gap, not a fit.
+**Every part lies on a face.** Its first layer (the section ``FIRST_LAYER_MM`` above the bed)
+covers at least ``MIN_CONTACT_FRACTION`` of its shadow and its centre of mass (of the solid,
+from the mesh) falls inside that layer's convex hull: it neither stands on an edge nor leans
+out over one. The rules above are where the search starts, not what it must take: each large
+face of the part's convex hull (every pose a rigid part can rest in lies on one) is turned
+down in turn, and the pose that lies on a face with the least tilt from the rule's own wins,
+ties to the larger contact. The phalanges and metacarpals taper (14 mm wide at the MCP, 12 at
+the PIP), so neither of their sides is flat: on its exact side a proximal phalanx rested on its
+MCP end alone, the PIP end 1 mm in the air and its centre of mass 5.5 mm beyond the contact. On
+the tapered side's own plane it lies flat, its z axis 0.2-3.2° from the vertical: a 9 mm arc
+tilted 3° is an ellipse 0.14 % out of round, still one smooth path in every layer.
+
+**Where no face holds a part** (the carpal block: its seats are splayed and rolled round the
+arch and the thumb's bearing plate leans out from the stack, so on every face of its hull its centre of
+mass falls outside the contact or the contact is a corner; on its side it stood on one vertex,
+0.85 mm² at 0.2 mm) it goes on its largest stable contact: the largest first layer with the
+centre of mass over it, a seat's flat proximal face, 32.8 mm tall instead of 98. What that
+trades: the CMC 4 and 5 seats' arcs then climb through the layers (0.2 mm steps on a 9 mm
+radius), and the rest of the block hangs over the bed and prints on supports from the bed
+(the profile's ``support_material_buildplate_only``: none inside a bore). ``verify`` accepts
+such a part only if no face of its hull holds it on the plate's own mesh.
 
 Each part is then turned about the vertical to the smallest footprint (5° steps) and the
 plates are filled shelf by shelf, tallest footprint first.
@@ -54,8 +66,27 @@ SPIN_STEP_DEG = 5.0
 # Design choice: a piece standing taller than this many times its footprint's narrow side
 # would wobble under the nozzle (the sleeve cores stand at about 4), so it is laid flat.
 MAX_SLENDERNESS = 5.0
-# Faces within this height of the lowest point, facing down, are what the part stands on.
-CONTACT_BAND_MM = 0.2
+# The profile's first layer (rimcad/data/prusaslicer_pla.ini, first_layer_height): the
+# section there is what the first layer prints on the bed.
+FIRST_LAYER_MM = 0.2
+# Design choice: a part lies on a face when its first layer covers at least this share of its
+# shadow (the convex hull of its projection) and its centre of mass falls inside that layer's
+# convex hull. A quarter: what the first layer does not cover is printed over air later and
+# must climb out from it at the walls' overhang or be supported; the parts that lie on a face
+# here keep 0.68-1.0 (a phalanx or metacarpal on its tapered side 0.68-0.98, a shell on its back 0.99), a part
+# resting on an edge keeps a few hundredths (an edge 0.4 mm wide at 0.2 mm up), on a vertex less
+# (the carpal stood on one, 0.0008).
+MIN_CONTACT_FRACTION = 0.25
+# The hull's faces within this angle are one candidate face (a tessellated taper is many
+# nearly coplanar triangles); the largest this many are tried.
+HULL_MERGE_DEG = 1.0
+HULL_CANDIDATES = 24
+# A part said to lie on its largest stable contact must have within this share of the largest
+# the check finds on the plate's own mesh (the search's candidates there and on the STL differ
+# by the rounding of the plate's coordinates).
+STABLE_AREA_TOLERANCE = 0.02
+# Poses whose tilt differs by less than this keep the arcs equally well: the larger contact wins.
+TILT_TIE_DEG = 0.5
 _ZIP_DATE = (2026, 1, 1, 0, 0, 0)  # fixed, so a plate's bytes depend on its contents only
 CONTENT_TYPES = ('<?xml version="1.0" encoding="UTF-8"?>\n'
                  '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'
@@ -89,6 +120,7 @@ class Placed:
     footprint_mm: tuple[float, float]
     vertices: np.ndarray  # on the bed, mm
     faces: np.ndarray
+    pose: "Pose"
 
 
 def _rotation_to(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -103,13 +135,98 @@ def _rotation_to(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + vx + vx @ vx / (1 + c)
 
 
-def _contact_area_mm2(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """Area of the down-facing faces at the lowest level: what the part stands on."""
+def section_segments(vertices: np.ndarray, faces: np.ndarray, z_mm: float) -> np.ndarray:
+    """The section of a closed mesh at height z: one directed 2D segment per crossed triangle
+    (n × 2 × 2, mm), each with the solid on its left, so the shoelace sum over them is the
+    section's area (holes counted negative) without chaining the segments into loops."""
     tri = vertices[faces]
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) / 2
-    low = tri[:, :, 2].max(axis=1) <= vertices[:, 2].min() + CONTACT_BAND_MM
-    area = np.linalg.norm(n, axis=1)
-    return float(area[low & (n[:, 2] < -0.99 * area)].sum())
+    dz = tri[:, :, 2] - z_mm
+    up = dz > 0
+    crossed = (up.sum(axis=1) % 3) != 0
+    tri, dz, up = tri[crossed], dz[crossed], up[crossed]
+    if not len(tri):
+        return np.zeros((0, 2, 2))
+    points, hits = [], []
+    for i, j in ((0, 1), (1, 2), (2, 0)):
+        hit = up[:, i] != up[:, j]
+        t = np.where(hit, dz[:, i] / np.where(hit, dz[:, i] - dz[:, j], 1.0), 0.0)
+        points.append(tri[:, i, :2] + t[:, None] * (tri[:, j, :2] - tri[:, i, :2]))
+        hits.append(hit)
+    points, hits = np.stack(points, axis=1), np.stack(hits, axis=1)
+    first_two = np.argsort(~hits, axis=1, kind="stable")[:, :2]  # a crossed triangle has two crossed edges
+    seg = np.take_along_axis(points, first_two[:, :, None], axis=1)
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    along = np.stack([-normal[:, 1], normal[:, 0]], axis=1)  # z × the outward normal: the solid on the left
+    flip = np.einsum("ij,ij->i", seg[:, 1] - seg[:, 0], along) < 0
+    seg[flip] = seg[flip][:, ::-1]
+    return seg
+
+
+@dataclass(frozen=True)
+class Contact:
+    """How a part meets the bed: its first layer's section, its shadow, and where its centre of
+    mass falls (margin > 0: inside the section's convex hull, by that much)."""
+
+    area_mm2: float
+    footprint_mm2: float
+    com_margin_mm: float
+
+    @property
+    def fraction(self) -> float:
+        return self.area_mm2 / self.footprint_mm2 if self.footprint_mm2 > 0 else 0.0
+
+    @property
+    def on_a_face(self) -> bool:
+        return self.fraction >= MIN_CONTACT_FRACTION and self.com_margin_mm > 0
+
+
+def contact(vertices: np.ndarray, faces: np.ndarray, com_mm: np.ndarray) -> Contact:
+    """The contact of a part as it lies (``vertices`` in the bed frame, least z the bed): its
+    section one first layer up, against the convex hull of its shadow."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    z0 = float(vertices[:, 2].min())
+    footprint = float(ConvexHull(vertices[:, :2]).volume)
+    seg = section_segments(vertices, faces, z0 + FIRST_LAYER_MM)
+    area = 0.5 * float(np.sum(seg[:, 0, 0] * seg[:, 1, 1] - seg[:, 1, 0] * seg[:, 0, 1]))
+    try:
+        hull = ConvexHull(seg.reshape(-1, 2))
+    except (QhullError, ValueError):  # a point or a line: nothing to stand on
+        return Contact(max(area, 0.0), footprint, -np.inf)
+    margin = -float(np.max(hull.equations[:, :2] @ np.asarray(com_mm)[:2] + hull.equations[:, 2]))
+    return Contact(max(area, 0.0), footprint, margin)
+
+
+def centre_of_mass(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The solid's centre of mass (uniform density) from its closed mesh: the signed volumes of
+    the tetrahedra from the origin to each triangle."""
+    tri = vertices[faces]
+    vol = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2]))
+    return (vol[:, None] * tri.sum(axis=1)).sum(axis=0) / (4 * vol.sum())
+
+
+def _hull_directions(vertices: np.ndarray) -> list[np.ndarray]:
+    """Outward normals of the convex hull's faces, faces within ``HULL_MERGE_DEG`` merged, the
+    largest first: every pose a rigid part can rest in lies on one of them."""
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(vertices)
+    tri = vertices[hull.simplices]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    area = np.linalg.norm(n, axis=1) / 2
+    n = hull.equations[:, :3]  # outward unit normals
+    groups: list[list] = []  # [summed area, area-weighted normal]
+    cos_merge = np.cos(np.radians(HULL_MERGE_DEG))
+    for i in np.argsort(-area):
+        for g in groups:
+            if g[1] @ n[i] / np.linalg.norm(g[1]) >= cos_merge:
+                g[0] += area[i]
+                g[1] = g[1] + area[i] * n[i]
+                break
+        else:
+            groups.append([area[i], area[i] * n[i]])
+    groups.sort(key=lambda g: -g[0])
+    return [g[1] / np.linalg.norm(g[1]) for g in groups[:HULL_CANDIDATES]]
 
 
 def _spin(xy: np.ndarray) -> tuple[float, tuple[float, float]]:
@@ -131,24 +248,58 @@ def _turn_z(deg: float) -> np.ndarray:
     return rot_z(np.radians(deg))[:3, :3]
 
 
-def orient(item: PrintItem, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """The rotation from the part's frame to the bed's (module docstring)."""
+@dataclass(frozen=True)
+class Pose:
+    rotation: np.ndarray  # part frame → bed frame, before the turn about the vertical
+    contact: Contact
+    tilt_deg: float  # of the part's z axis from the vertical (a mold piece's pull from straight down)
+    rule: str  # "on a face", or "largest stable contact" where no face holds the part
+
+
+def _slender(pv: np.ndarray) -> bool:
+    size = np.ptp(pv, axis=0)
+    return bool(size[2] > MAX_SLENDERNESS * size[:2].min())
+
+
+def poses(item: PrintItem, vertices: np.ndarray, faces: np.ndarray) -> list[Pose]:
+    """Every candidate pose: the rule's own (±z for a skeleton part, the pull down for a mold
+    piece), then each large face of the convex hull turned down."""
     down = np.array([0, 0, -1.0])
-    if item.down is not None:
-        tilt = _rotation_to(np.asarray(item.down, float), down)
-        size = np.ptp(vertices @ tilt.T, axis=0)
-        if size[2] > MAX_SLENDERNESS * size[:2].min():  # a blade too slender to stand: laid flat
-            axes = [s * e for e in np.eye(3) for s in (1.0, -1.0)]
-            tilts = [_rotation_to(a, down) for a in axes]
-            tilt = max(tilts, key=lambda r: _contact_area_mm2(vertices @ r.T, faces))
-    else:
-        flips = [np.eye(3), np.diag([1.0, -1.0, -1.0])]  # z up, or z down (turned about x)
-        areas = [_contact_area_mm2(vertices @ r.T, faces) for r in flips]
-        tilt = flips[int(np.argmax(areas))] if areas[1] > areas[0] + 1e-6 else flips[0]
+    axis = np.array([0, 0, 1.0]) if item.down is None else np.asarray(item.down, float)
+    preferred = [axis, -axis] if item.down is None else [axis]
+    com = centre_of_mass(vertices, faces)
+    out = []
+    for d in [*preferred, *_hull_directions(vertices)]:
+        r = _rotation_to(d, down)
+        pv = vertices @ r.T
+        if _slender(pv):
+            continue  # would wobble under the nozzle
+        tilt = np.degrees(np.arccos(np.clip(abs((r @ axis)[2]) if item.down is None else -(r @ axis)[2], -1, 1)))
+        out.append(Pose(r, contact(pv, faces, com @ r.T), float(tilt), "on a face"))
+    return out
+
+
+def choose(candidates: list[Pose]) -> Pose:
+    """The pose nearest the rule's own (rolling arcs in XY, the pull into the bed) among those
+    that lie on a face, ties (within ``TILT_TIE_DEG``) to the larger contact; where none does,
+    the largest contact whose centre of mass falls inside it, and failing that the largest."""
+    faces = [p for p in candidates if p.contact.on_a_face]
+    if faces:
+        least = min(p.tilt_deg for p in faces)
+        return max((p for p in faces if p.tilt_deg <= least + TILT_TIE_DEG), key=lambda p: p.contact.area_mm2)
+    stable = [p for p in candidates if p.contact.com_margin_mm > 0] or candidates
+    best = max(stable, key=lambda p: p.contact.area_mm2)
+    return Pose(best.rotation, best.contact, best.tilt_deg, "largest stable contact")
+
+
+def orient(item: PrintItem, vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, Pose]:
+    """The rotation from the part's frame to the bed's (module docstring), and its pose."""
+    pose = choose(poses(item, vertices, faces))
+    tilt = pose.rotation
     deg, (w, d) = _spin((vertices @ tilt.T)[:, :2])
     if d > w:  # the long side along x: shelves fill better
         deg += 90.0
-    return _turn_z(deg) @ tilt
+    return _turn_z(deg) @ tilt, pose
 
 
 def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str, tuple[np.ndarray, np.ndarray]],
@@ -160,7 +311,7 @@ def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str
     oriented = []
     for item in items:
         v, f = meshes[item.name]
-        r = orient(item, v, f)
+        r, pose = orient(item, v, f)
         pv = v @ r.T
         size = pv.max(axis=0) - pv.min(axis=0)
         if size[0] > usable[0] + 1e-9 or size[1] > usable[1] + 1e-9:
@@ -172,7 +323,7 @@ def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str
                 raise InputError(f"{item.name} does not fit on the bed: {size[0]:.1f} × {size[1]:.1f} mm as printed, "
                                  f"plus a {EDGE_MARGIN_MM:g} mm margin each side", file=file, key="print.bed_mm",
                                  value=[int(v) if float(v).is_integer() else v for v in bed_mm], allowed=f"a bed of at least {need[0]:.1f} × {need[1]:.1f} mm")
-        oriented.append((item, r, pv, f, size))
+        oriented.append((item, r, pv, f, size, pose))
     plates: list[list[Placed]] = []
     for group in dict.fromkeys(i.group for i in items):
         todo = sorted((o for o in oriented if o[0].group == group), key=lambda o: (-o[4][1], -o[4][0], o[0].name))
@@ -180,7 +331,7 @@ def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str
         # the first shelf of any plate with room left, else on a new shelf, else a new plate.
         shelves: list[list] = []  # per plate: [y, depth, x used]
         start = len(plates)
-        for item, r, pv, f, size in todo:
+        for item, r, pv, f, size, pose in todo:
             spot = None
             for n, plate_shelves in enumerate(shelves):
                 for shelf in plate_shelves:
@@ -200,7 +351,7 @@ def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str
                 spot = (len(shelves) - 1, shelves[-1][0])
             n, shelf = spot
             offset = np.array([EDGE_MARGIN_MM + shelf[2], EDGE_MARGIN_MM + shelf[0], 0.0]) - pv.min(axis=0)
-            plates[start + n].append(Placed(item.name, r, offset, (float(size[0]), float(size[1])), pv + offset, f))
+            plates[start + n].append(Placed(item.name, r, offset, (float(size[0]), float(size[1])), pv + offset, f, pose))
             shelf[2] += size[0] + GAP_MM
     return plates
 
@@ -263,8 +414,15 @@ def manifest_entry(hand: str, plates: list[list[Placed]], items: list[PrintItem]
             "plates": [{"file": files[f"plate_{n}"], "group": groups[p[0].name],
                         "parts": [{"name": q.name, "footprint_mm": [round(q.footprint_mm[0], 2), round(q.footprint_mm[1], 2)],
                                    "rotation": np.round(q.rotation, 6).tolist(),
+                                   "contact": _contact_entry(q.pose),
                                    "offset_mm": np.round(q.offset_mm, 4).tolist()} for q in p]}
                        for n, p in enumerate(plates, start=1)]}
+
+
+def _contact_entry(pose: Pose) -> dict:
+    c = pose.contact
+    return {"rule": pose.rule, "area_mm2": round(c.area_mm2, 2), "footprint_mm2": round(c.footprint_mm2, 2),
+            "fraction": round(c.fraction, 4), "com_margin_mm": round(c.com_margin_mm, 3), "tilt_deg": round(pose.tilt_deg, 2)}
 
 
 def read_3mf(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -352,6 +510,7 @@ def verify(folder: Path, entry: dict, expected: list[str]) -> list[tuple[str, bo
                    if lo[0] < margin - 1e-3 or lo[1] < margin - 1e-3 or hi[0] > bed[0] - margin + 1e-3 or hi[1] > bed[1] - margin + 1e-3]
         out.append((f"{plate['file']} within the bed", not outside,
                     f"{bed[0]:g} × {bed[1]:g} mm less {margin:g} mm{'; outside: ' + str(outside) if outside else ''}"))
+        out.append(_lying_row(plate, objects))
         items = list(boxes.items())
         overlaps = [(a, b) for i, (a, (alo, ahi)) in enumerate(items) for b, (blo, bhi) in items[i + 1:]
                     if np.all(alo[:2] < bhi[:2]) and np.all(blo[:2] < ahi[:2])]
@@ -363,3 +522,29 @@ def verify(folder: Path, entry: dict, expected: list[str]) -> list[tuple[str, bo
                 f"{len(seen)} placed of {len(expected)}" + (f"; missing {missing}" if missing else "")
                 + (f"; twice {twice}" if twice else "")))
     return out
+
+
+def _lying_row(plate: dict, objects: dict) -> tuple[str, bool, str]:
+    """Each part as the plate's file holds it: on a face (first layer ≥ MIN_CONTACT_FRACTION of
+    its shadow, centre of mass over it); a part the manifest says no face holds must have none
+    (every hull face tried on the file's mesh) and lie on its largest stable contact."""
+    rules = {q["name"]: q.get("contact", {}).get("rule") for q in plate["parts"]}
+    bad, notes = [], []
+    for name, (v, f) in objects.items():
+        c = contact(v, f, centre_of_mass(v, f))
+        if c.on_a_face:
+            continue
+        if rules.get(name) == "largest stable contact" and c.com_margin_mm > 0:
+            others = poses(PrintItem(name, "", Path(), ""), v, f)
+            face = [p for p in others if p.contact.on_a_face]
+            best = max((p.contact.area_mm2 for p in others if p.contact.com_margin_mm > 0), default=0.0)
+            if not face and c.area_mm2 >= (1 - STABLE_AREA_TOLERANCE) * best:
+                notes.append(f"{name}: no face holds it, on its largest stable contact "
+                             f"{c.area_mm2:.0f} mm² ({c.fraction:.1%} of its shadow; supports under the rest)")
+                continue
+        bad.append(f"{name}: {c.area_mm2:.1f} mm² at {FIRST_LAYER_MM:g} mm = {c.fraction:.1%} of its "
+                   f"{c.footprint_mm2:.0f} mm² shadow, centre of mass {c.com_margin_mm:+.1f} mm inside the contact")
+    detail = (f"first layer ≥ {MIN_CONTACT_FRACTION:.0%} of the shadow and the centre of mass over it, "
+              f"{len(objects) - len(bad)} of {len(objects)} parts")
+    return (f"{plate['file']} parts lie on a face", not bad,
+            detail + "".join(f"; {n}" for n in notes) + "".join(f"; NOT {b}" for b in bad))
