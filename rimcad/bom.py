@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -114,7 +115,31 @@ def bill_of_materials(skeleton: Skeleton, artifacts: list[dict]) -> list[dict]:
     for art in (x for x in artifacts if x.get("kind") == "mold"):
         row("print", "printed mold piece", art["name"], 1, art.get("material", ""), None,
             f"casts {art['casts']}; {art['mass_g']:.0f} g solid")
+    for art in (x for x in artifacts if x.get("kind") == "plates"):
+        rows += _plate_rows(art, spec.print_material.name)
     return rows
+
+
+def _plate_rows(entry: dict, material: str) -> list[dict]:
+    """One row per print plate: the slicer's print time and filament, read from the manifest
+    (the build's slicing, rimcad.slicer), so the list is the same for a given build."""
+    from rimcad.slicer import hours
+
+    slicing = entry.get("slicing", {})
+    records = {r["plate"]: r for r in slicing.get("plates", [])}
+    out = []
+    for plate in entry["plates"]:
+        name = Path(plate["file"]).stem
+        rec = records.get(name)
+        what = f"{len(plate['parts'])} {plate['group']} pieces"
+        if rec and rec.get("gcode"):
+            note = (f"{what}; sliced by {slicing['slicer']} ({slicing['profile']}, {rec['infill_percent']:g} % infill): "
+                    f"{hours(rec['print_time_s'])}, {rec['filament_g']:.1f} g, {rec['filament_mm'] / 1000:.2f} m of filament")
+        else:
+            note = f"{what}; not sliced: {slicing.get('skipped') or (rec or {}).get('error') or 'the slicer failed'}"
+        out.append({"category": "print", "item": "print plate", "where": plate["file"], "quantity": 1, "size": material,
+                    "length_mm": "" if not (rec and rec.get("gcode")) else f"{rec['filament_mm']:.1f}", "note": note})
+    return out
 
 
 def bom_csv(rows: list[dict]) -> str:

@@ -315,7 +315,9 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
                       "sha256": {fmt: _sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
                       "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key})
     artifacts += cast_artifacts
-    artifacts.append(write_plates(plates, out_dir, spec.name, spec.bed_mm))
+    from rimcad.slicer import slice_build  # PrusaSlicer, when installed (rimcad.slicer)
+
+    artifacts.append(slice_build(write_plates(plates, out_dir, spec.name, spec.bed_mm), out_dir, spec, _sha256))
     skins = [a for a in artifacts if a["kind"] == "skin"]
     molds = [a for a in artifacts if a["kind"] == "mold"]
     parts_volume = sum(a["volume_mm3"] for a in artifacts if a["kind"] == "part")

@@ -72,7 +72,7 @@ def check_build(folder: Path) -> Report:
     add(Finding("manifest", "bill of materials listed", len(boms) == 1, f"{len(boms)} bom entries, 1 expected"))
     for entry in boms:
         report.findings += _bom(folder, entry, skeleton, artifacts)
-    report.findings += _report_and_plates(folder, artifacts)
+    report.findings += _report_and_plates(folder, artifacts, skeleton.spec)
     if set(meshes) == set(expected):
         report.findings += check_interference(skeleton, meshes)
         report.findings += check_rotation_stop(skeleton, meshes)
@@ -85,7 +85,7 @@ def check_build(folder: Path) -> Report:
     return report
 
 
-def _report_and_plates(folder: Path, artifacts: list[dict]) -> list[Finding]:
+def _report_and_plates(folder: Path, artifacts: list[dict], spec=None) -> list[Finding]:
     """The report and the print plates are listed once each; the report's files are there and
     everything the page refers to exists beside it; the plates read back with every printed
     part and mold piece on exactly one, on and within the bed, none overlapping."""
@@ -108,6 +108,10 @@ def _report_and_plates(folder: Path, artifacts: list[dict]) -> list[Finding]:
             if kind == "plates":
                 printed = [a["name"] for a in artifacts if a.get("kind") in ("part", "mold")]
                 out += [Finding(entry["name"], check, ok, detail) for check, ok, detail in verify(folder, entry, printed)]
+                from rimcad import slicer
+
+                spec = spec or load_hand(folder / "params.resolved.yaml")
+                out += [Finding(entry["name"], *row) for row in slicer.verify(folder, entry, spec)]
     return out
 
 
@@ -188,14 +192,14 @@ def print_report(report: Report, file=None, detail: bool = False, command: str =
     a count per kind of check."""
     console = Console(file=file or sys.stdout, width=120)
     fails = report.failures
-    shown = report.findings if detail else fails
+    shown = report.findings if detail else [f for f in report.findings if not f.ok or f.skipped]
     if shown:
-        title = f"{len(report.findings)} checks" if detail else f"{len(fails)} failed check(s)"
+        title = f"{len(report.findings)} checks" if detail else f"{len(fails)} failed check(s), {len(shown) - len(fails)} skipped"
         table = Table(title=f"{title} in {report.folder}")
         for col in ("artifact", "check", "result", "detail"):
             table.add_column(col)
         for f in shown:
-            table.add_row(f.artifact, f.check, "ok" if f.ok else "FAIL", f.detail)
+            table.add_row(f.artifact, f.check, "SKIP" if f.skipped else "ok" if f.ok else "FAIL", f.detail)
         console.print(table)
     by_check: dict[str, list[Finding]] = {}
     for f in report.findings:
@@ -203,8 +207,9 @@ def print_report(report: Report, file=None, detail: bool = False, command: str =
                                                                   "knot_pocket", "groove"} else f.check
         by_check.setdefault(key, []).append(f)
     summary = Table(title=f"rimcad {command} {report.folder}: {'PASS' if report.ok else 'FAIL'}")
-    for col in ("check", "passed", "failed"):
+    for col in ("check", "passed", "failed", "skipped"):
         summary.add_column(col, justify="left" if col == "check" else "right")
     for key, items in by_check.items():
-        summary.add_row(key, str(sum(f.ok for f in items)), str(sum(not f.ok for f in items)))
+        summary.add_row(key, str(sum(f.ok and not f.skipped for f in items)), str(sum(not f.ok for f in items)),
+                        str(sum(f.skipped for f in items)))
     console.print(summary)

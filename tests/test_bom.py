@@ -68,6 +68,17 @@ def test_bom_rows_count_and_cut_what_the_parts_hold(built, skeleton, default_spe
         assert r["note"].startswith(f"{cast['silicone_g'] + cast.get('seal_g', 0.0):.1f} g to mix")
     molds = [x["name"] for x in built.manifest["artifacts"] if x["kind"] == "mold"]
     assert [r["where"] for r in by["print", "printed mold piece"]] == molds
+    # One row per print plate, its filament and time the manifest's slicing (or why it has none).
+    plates = next(x for x in built.manifest["artifacts"] if x["kind"] == "plates")
+    records = {r["plate"]: r for r in plates["slicing"].get("plates", [])}
+    assert [r["where"] for r in by["print", "print plate"]] == [p["file"] for p in plates["plates"]]
+    for r in by["print", "print plate"]:
+        rec = records.get(r["where"].split("/")[-1].removesuffix(".3mf"))
+        if rec and rec.get("gcode"):
+            assert float(r["length_mm"]) == pytest.approx(rec["filament_mm"], abs=0.05)
+            assert f"{rec['filament_g']:.1f} g" in r["note"] and "sliced by PrusaSlicer" in r["note"]
+        else:
+            assert "not sliced" in r["note"]
     c = default_spec.thumb.cmc
     tube = by["hardware", "stainless tube (the CMC 1 shaft)"][0]
     assert float(tube["length_mm"]) == pytest.approx(c.base_gap_mm + c.shaft_engagement_mm + c.bearing_width_mm / 2)

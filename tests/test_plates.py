@@ -14,7 +14,10 @@ import trimesh
 
 from bad_inputs import set_key, write_variant
 from conftest import ROOT
-from rimcad.plates import EDGE_MARGIN_MM, read_3mf
+from outside import need
+from rimcad import slicer
+from rimcad.plates import (EDGE_MARGIN_MM, MIN_CONTACT_FRACTION, Placed, centre_of_mass, contact, read_3mf,
+                           threemf_bytes, verify)
 
 
 @pytest.fixture(scope="module")
@@ -66,19 +69,82 @@ def test_plate_meshes_are_the_built_parts(built, plates):
             assert mesh.volume == pytest.approx(arts[name]["volume_mm3"], rel=0.01), name
 
 
-def test_orientation_rolling_arcs_in_xy_and_molds_on_their_pull(built, plates):
+def test_orientation_rolling_arcs_near_xy_and_molds_on_their_pull(built, plates):
+    """Skeleton parts lie on their tapered sides: the z axis (across the joints) within a few
+    degrees of the vertical, the bores along x flat to the same; the carpal, which no face
+    holds, on its largest stable contact; the mold pieces on their pull but the slender blade."""
     entry, _ = plates
     arts = {a["name"]: a for a in built.manifest["artifacts"]}
     for p in entry["plates"]:
         for q in p["parts"]:
             r = np.array(q["rotation"])
             a = arts[q["name"]]
-            if a["kind"] == "part":
-                # The part's z axis (across its joints) is printed vertical: arcs in XY, bores along x flat.
-                assert abs(r[2] @ [0, 0, 1]) == pytest.approx(1.0), q["name"]
-                assert (r @ [1, 0, 0])[2] == pytest.approx(0.0, abs=1e-9), q["name"]
+            if q["contact"]["rule"] == "largest stable contact":
+                assert q["name"] == "carpal"
+            elif a["kind"] == "part":
+                assert abs(r[2] @ [0, 0, 1]) > np.cos(np.radians(3.5)), q["name"]
+                assert abs((r @ [1, 0, 0])[2]) < np.sin(np.radians(3.5)), q["name"]
             elif q["name"] != "palm_skin_mold_pocket_core":  # the slender blade lies flat
                 assert r @ np.array(a["pull"]) == pytest.approx([0, 0, -1], abs=1e-6), q["name"]
+
+
+def test_every_part_lies_on_a_face_read_from_the_plates(built, plates):
+    """From the 3MF meshes alone: each part's first layer covers MIN_CONTACT_FRACTION of its
+    shadow and its centre of mass falls inside it; the carpal's largest stable contact has its
+    centre of mass inside, and the check's rows say so."""
+    entry, read = plates
+    rules = {q["name"]: q["contact"]["rule"] for p in entry["plates"] for q in p["parts"]}
+    for objects in read.values():
+        for name, (v, f) in objects.items():
+            com = centre_of_mass(v, f)
+            assert com == pytest.approx(trimesh.Trimesh(v, f, process=False).center_mass, abs=1e-6)
+            c = contact(v, f, com)
+            if rules[name] == "largest stable contact":
+                assert c.com_margin_mm > 1.0 and c.area_mm2 > 100, (name, c)
+            else:
+                assert c.fraction >= MIN_CONTACT_FRACTION and c.com_margin_mm > 0, (name, c)
+    rows = [r for r in verify(built.out_dir, entry, list(rules)) if r[0].endswith("lie on a face")]
+    assert len(rows) == 4 and all(ok for _, ok, _ in rows), rows
+
+
+def _replace_plate(folder, entry, n: int, moved: dict):
+    """Rewrite plate n with some objects' vertices replaced, its manifest hash updated (so only
+    the geometry checks can see it)."""
+    import json
+
+    path = folder / entry["plates"][n - 1]["file"]
+    objects = read_3mf(path)
+    placed = [Placed(name, np.eye(3), np.zeros(3), (0, 0), *moved.get(name, (v, f)), None)
+              for name, (v, f) in objects.items()]
+    data = threemf_bytes("tampered", placed)
+    path.write_bytes(data)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    e = next(a for a in manifest["artifacts"] if a["kind"] == "plates")
+    e["sha256"][f"plate_{n}"] = hashlib.sha256(data).hexdigest()
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    return e
+
+
+def test_a_carpal_stood_on_its_vertex_and_a_phalanx_on_its_exact_side_fail_the_check(build_copy, plates):
+    """The defect put back: the carpal turned about z only, as the plates had it (0.85 mm² at
+    0.2 mm), and a proximal phalanx on its exact side (on its MCP end, the PIP end in the air)."""
+    entry, read = plates
+    n = next(i for i, p in enumerate(entry["plates"], start=1) if any(q["name"] == "carpal" for q in p["parts"]))
+    objects = read[entry["plates"][n - 1]["file"]]
+    moved = {}
+    for name in ("carpal", "index_proximal"):
+        # The STL in its own frame, z up, as the side-down rule laid it, where the part was.
+        mesh = trimesh.load(build_copy / "parts" / f"{name}.stl")
+        corner = [objects[name][0][:, 0].min(), objects[name][0][:, 1].min(), 0.0]
+        moved[name] = (mesh.vertices - mesh.bounds[0] + corner, mesh.faces)
+    e = _replace_plate(build_copy, entry, n, moved)
+    row = next(r for r in verify(build_copy, e, [q["name"] for p in e["plates"] for q in p["parts"]])
+               if r[0].endswith("lie on a face"))
+    assert not row[1]
+    assert "NOT carpal: " in row[2] and "NOT index_proximal: " in row[2], row[2]
+    carpal = trimesh.load(build_copy / "parts" / "carpal.stl")
+    v = carpal.vertices - carpal.bounds[0]
+    assert contact(v, carpal.faces, centre_of_mass(v, carpal.faces)).area_mm2 < 2.0  # its vertex
 
 
 def _hashes(folder):
@@ -98,6 +164,87 @@ def test_a_bed_too_small_for_a_part_is_bad_input_and_writes_nothing(build_copy, 
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     block = re.search(r"```text\n\$ rimcad build my_hand.yaml\n(rimcad: error: my_hand.yaml: key 'print.bed_mm'.*?)```",
                       readme, flags=re.S).group(1)
-    # The index metacarpal (72 mm long as printed) cannot lie on a 70 mm bed less its margins.
+    # The carpal block (98 mm long as it lies on its largest stable contact) cannot lie on a
+    # 70 mm bed less its margins.
     assert proc.stderr.strip() == " ".join(line.strip() for line in block.strip().splitlines())
     assert _hashes(root) == before
+
+
+def _entry(folder):
+    import json
+
+    manifest = json.loads((folder / "manifest.json").read_text())
+    return manifest, next(a for a in manifest["artifacts"] if a["kind"] == "plates")
+
+
+def test_every_plate_is_sliced_without_warning_and_its_figures_are_the_gcodes(built, plates):
+    """The build sliced every plate (PrusaSlicer, the shipped profile): exit 0, no warning,
+    G-code beside the plate whose closing comments are the manifest's, the bill of materials' and
+    the report's figures."""
+    need(slicer.PROGRAM)
+    entry, _ = plates
+    s = entry["slicing"]
+    assert s["profile"] == slicer.PROFILE and s["slicer"].startswith("PrusaSlicer-2.")
+    assert [r["plate"] for r in s["plates"]] == [f"plate_{n}" for n in range(1, len(entry["plates"]) + 1)]
+    bom = (built.out_dir / "bom.csv").read_text(encoding="utf-8")
+    report = (built.out_dir / "report.html").read_text(encoding="utf-8")
+    for rec, plate in zip(s["plates"], entry["plates"]):
+        assert rec["returncode"] == 0 and rec["warnings"] == [] and rec["gcode"] == plate["file"].replace(".3mf", ".gcode")
+        gcode = (built.out_dir / rec["gcode"]).read_text(encoding="utf-8")
+        assert slicer.figures(gcode) == {k: rec[k] for k in ("print_time_s", "filament_g", "filament_mm")}
+        assert f"; fill_density = {rec['infill_percent']:g}%" in gcode
+        assert rec["infill_percent"] == built.spec.infill_percent[plate["group"]]
+        assert rec["filament_g"] > 5 and rec["print_time_s"] > 600
+        figures = f"{slicer.hours(rec['print_time_s'])}, {rec['filament_g']:.1f} g, {rec['filament_mm'] / 1000:.2f} m"
+        assert figures in bom and slicer.hours(rec["print_time_s"]) in report
+    # The plates print less than solid: the skeleton's filament below its solid mass.
+    skeleton = next(r for r, p in zip(s["plates"], entry["plates"]) if p["group"] == "skeleton")
+    assert skeleton["filament_g"] < built.manifest["totals"]["mass_g"]
+    assert "g solid" in bom and "g solid" in report
+
+
+def test_the_slicer_fails_a_part_off_the_bed_and_a_broken_plate(built, plates, tmp_path):
+    """One small part (a distal phalanx, as its plate has it) slices clean; moved past the bed's
+    edge the slicer still slices it without a word, and the G-code's extruding moves give it
+    away; a 3MF that is not one fails to load."""
+    path = need(slicer.PROGRAM)
+    entry, read = plates
+    v, f = read[entry["plates"][0]["file"]]["index_distal"]
+    bed = tuple(entry["bed_mm"])
+    jobs = []
+    for name, shift in (("on_bed", 0.0), ("off_bed", bed[0])):
+        plate = tmp_path / f"{name}.3mf"
+        plate.write_bytes(threemf_bytes(name, [Placed("index_distal", np.eye(3), np.zeros(3), (0, 0),
+                                                      v + [shift, 0, 0], f, None)]))
+        jobs.append((name, plate, tmp_path / f"{name}.gcode", slicer.Settings(bed, 40.0, 1.24)))
+    (tmp_path / "broken.3mf").write_bytes(b"PK\x03\x04 not a zip")
+    jobs.append(("broken", tmp_path / "broken.3mf", tmp_path / "broken.gcode", slicer.Settings(bed, 40.0, 1.24)))
+    good, off, broken = slicer.run_plates(path, jobs)
+    assert good.ok and (tmp_path / "on_bed.gcode").is_file(), good.detail()
+    assert good.figures["filament_g"] > 0.5
+    assert not off.ok and off.returncode == 0 and not (tmp_path / "off_bed.gcode").exists()
+    assert off.warnings == [slicer.outside_bed(off.box, bed)] and "extrudes outside the 220 × 220 mm bed" in off.warnings[0]
+    assert not broken.ok and broken.returncode != 0 and broken.figures is None, broken.detail()
+
+
+def test_check_slices_a_changed_plate_and_says_skip_without_a_slicer(build_copy, plates, monkeypatch):
+    """A plate changed since the build (its manifest hash updated, so only slicing can tell) is
+    sliced by the check, and a broken one fails it; the plates the build sliced are its G-code's
+    figures. Built and checked where no slicer is, the rows are one visible SKIP, not a pass."""
+    need(slicer.PROGRAM)
+    from rimcad.params import load_hand
+
+    spec = load_hand(build_copy / "params.resolved.yaml")
+    entry, _ = plates
+    (build_copy / entry["plates"][0]["file"]).write_bytes(b"PK\x03\x04 not a zip")
+    _, e = _entry(build_copy)
+    e["sha256"]["plate_1"] = "0" * 64
+    rows = {r[0]: r for r in slicer.verify(build_copy, e, spec)}
+    bad = rows.pop("plate_1 sliced by rimcad check")
+    assert not bad[1] and "exit" in bad[2], bad
+    assert sorted(rows) == [f"plate_{n} sliced by the build" for n in range(1, len(entry["plates"]) + 1)]
+    assert all(ok for _, ok, _, _ in rows.values()), rows
+    e["slicing"] = {"skipped": "prusa-slicer is not installed"}
+    monkeypatch.setattr(slicer, "program", lambda: None)
+    rows = slicer.verify(build_copy, e, spec)
+    assert len(rows) == 1 and rows[0][3] and "SKIPPED: prusa-slicer is not installed" in rows[0][2]

@@ -19,6 +19,7 @@ class Finding:
     check: str
     ok: bool
     detail: str
+    skipped: bool = False  # not run (a missing outside program): fails nothing, passes nothing
 
 
 def load_stl(path) -> trimesh.Trimesh:

@@ -135,10 +135,25 @@ def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: di
 
 def _plates(entry: dict) -> str:
     from rimcad.reporting.page import table
+    from rimcad.slicer import hours
 
     bed = entry["bed_mm"]
-    rows = [(p["file"], p["group"], len(p["parts"]), ", ".join(q["name"] for q in p["parts"])) for p in entry["plates"]]
+    slicing = entry.get("slicing", {})
+    sliced = {r["plate"]: r for r in slicing.get("plates", []) if r.get("gcode")}
+    rows = []
+    for p in entry["plates"]:
+        rec = sliced.get(Path(p["file"]).stem)
+        rows.append((p["file"], p["group"], len(p["parts"]),
+                     hours(rec["print_time_s"]) if rec else "not sliced", f"{rec['filament_g']:.1f}" if rec else "",
+                     f"{rec['filament_mm'] / 1000:.2f}" if rec else "", ", ".join(q["name"] for q in p["parts"])))
+    if sliced:
+        how = (f'Print time and filament from {escape(slicing["slicer"])} with <code>{escape(slicing["profile"])}</code> '
+               f'(<code>print.infill_percent</code>): a sliced print, beside the solid masses above.')
+    else:
+        how = f'Not sliced: {escape(slicing.get("skipped", "the slicer failed"))} (README, "Print plates").'
     return (f'<p>{len(entry["plates"])} plates for a {bed[0]:g} × {bed[1]:g} mm bed (<code>print.bed_mm</code>), '
-            f'{entry["margin_mm"]:g} mm from its edge and {entry["gap_mm"]:g} mm apart; skeleton parts on their side '
-            f'(rolling arcs in the printer\'s XY plane, bores horizontal), mold pieces with their pull into the bed '
-            f'(README, "Print plates").</p>' + table(("file", "parts of", "count", "parts"), rows, numeric=(2,)))
+            f'{entry["margin_mm"]:g} mm from its edge and {entry["gap_mm"]:g} mm apart; each part on a face, skeleton '
+            f'parts on their side (rolling arcs in the printer\'s XY plane, bores horizontal), mold pieces with their '
+            f'pull into the bed (README, "Print plates"). {how}</p>'
+            + table(("file", "parts of", "count", "print time", "filament g", "filament m", "parts"), rows,
+                    numeric=(2, 4, 5)))
