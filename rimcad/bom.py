@@ -131,7 +131,7 @@ def _plate_rows(entry: dict, material: str) -> list[dict]:
     for plate in entry["plates"]:
         name = Path(plate["file"]).stem
         rec = records.get(name)
-        what = f"{len(plate['parts'])} {plate['group']} pieces"
+        what = f"{len(plate['parts'])} {'skeleton parts' if plate['group'] == 'skeleton' else 'mold pieces'}"
         if rec and rec.get("gcode"):
             note = (f"{what}; sliced by {slicing['slicer']} ({slicing['profile']}, {rec['infill_percent']:g} % infill): "
                     f"{hours(rec['print_time_s'])}, {rec['filament_g']:.1f} g, {rec['filament_mm'] / 1000:.2f} m of filament")

@@ -75,7 +75,7 @@ def test_bom_rows_count_and_cut_what_the_parts_hold(built, skeleton, default_spe
     for r in by["print", "print plate"]:
         rec = records.get(r["where"].split("/")[-1].removesuffix(".3mf"))
         if rec and rec.get("gcode"):
-            assert float(r["length_mm"]) == pytest.approx(rec["filament_mm"], abs=0.05)
+            assert float(r["length_mm"]) == pytest.approx(rec["filament_mm"], abs=0.051)  # written to 0.1 mm
             assert f"{rec['filament_g']:.1f} g" in r["note"] and "sliced by PrusaSlicer" in r["note"]
         else:
             assert "not sliced" in r["note"]
