@@ -464,7 +464,9 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
                       "skins": [a["name"] for a in skin_entries], "glb_cache_key": glb_key,
                       "brep": _assembly_brep(artifacts)})
     artifacts += cast_artifacts
-    artifacts.append(write_plates(plates, out_dir, spec.name, spec.bed_mm))
+    from rimcad.slicer import slice_build  # PrusaSlicer, when installed (rimcad.slicer)
+
+    artifacts.append(slice_build(write_plates(plates, out_dir, spec.name, spec.bed_mm), out_dir, spec, _sha256))
     skins = [a for a in artifacts if a["kind"] == "skin"]
     molds = [a for a in artifacts if a["kind"] == "mold"]
     parts_volume = sum(a["volume_mm3"] for a in artifacts if a["kind"] == "part")

@@ -4,6 +4,7 @@ The suite runs on pytest-xdist's workers (pyproject's addopts); they share that 
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import os
 import shutil
@@ -13,6 +14,21 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_PARAMS = ROOT / "params" / "rim_hand.yaml"
+
+# Slicing every plate costs about a minute of CPU a cold build: the suite's other builds and the
+# commands its tests run (inherited by their subprocesses) leave it off, and the session build,
+# which the slicer's tests read, slices (rimcad.slicer.PROGRAM_ENV).
+os.environ["RIMCAD_SLICER"] = ""
+
+
+@contextlib.contextmanager
+def slicing_on():
+    """The slicer as a user has it (prusa-slicer on the PATH, if installed) for this block."""
+    os.environ.pop("RIMCAD_SLICER", None)
+    try:
+        yield
+    finally:
+        os.environ["RIMCAD_SLICER"] = ""
 
 
 @pytest.fixture(scope="session")
@@ -40,7 +56,7 @@ def built(tmp_path_factory):
     shared = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):
         shared = shared.parent  # the run's folder, above each worker's own
-    with open(shared / "build.lock", "w") as lock:
+    with open(shared / "build.lock", "w") as lock, slicing_on():
         fcntl.flock(lock, fcntl.LOCK_EX)
         return build(DEFAULT_PARAMS, root=shared / "build", jobs=2)
 

@@ -24,6 +24,7 @@ class Finding:
     check: str
     ok: bool
     detail: str
+    skipped: bool = False  # not run (a missing outside program): fails nothing, passes nothing
 
 
 STL_HEADER_BYTES = 84  # 80 bytes of header, then the triangle count (uint32, little-endian)
