@@ -33,6 +33,7 @@ import yaml
 from rimcad import __version__
 from rimcad.atomic import write_bytes, write_text
 from rimcad.errors import InputError, OutputError, shorten
+from rimcad.manifest import MANIFEST, inside_folder
 from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.skeleton import Skeleton, build_skeleton
@@ -40,7 +41,6 @@ from rimcad.molds.plan import cast_entries, plan_casts
 from rimcad.plates import PlatesPlan, PrintItem, plan_plates, write_plates
 from rimcad.workers import ignore_interrupt, run_assembly, run_cast, run_part
 
-MANIFEST = "manifest.json"
 RESOLVED = "params.resolved.yaml"
 FORMATS = ("step", "stl")
 STAGING = ".staging"
@@ -517,7 +517,8 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     listed = {rel for a in artifacts for rel in a["files"].values()}
     for entry in previous.values():
         for rel in entry.get("files", {}).values():
-            if rel not in listed and (out_dir / rel).is_file():
+            # inside_folder: a damaged or hostile manifest names no file outside the output to remove.
+            if rel not in listed and inside_folder(rel, up=2) and (out_dir / rel).is_file():
                 (out_dir / rel).unlink()
     write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return BuildResult(spec, out_dir, molds_dir, manifest,

@@ -8,9 +8,12 @@ of the model, that each check fails when what it guards is broken.
 from __future__ import annotations
 
 import copy
+import json
 import math
 import re
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import mujoco
@@ -655,3 +658,18 @@ def test_solved_tensions_balance_the_pose(model):
     for _ in range(500):
         mujoco.mj_step(model, data)
     assert data.qpos[model.joint("rh_index_mcp").qposadr[0]] == pytest.approx(start, abs=math.radians(0.5))
+
+
+@pytest.mark.parametrize("damage", [
+    lambda m: {**m, "params_file": "/etc/passwd"},
+    lambda m: {**m, "artifacts": [*m["artifacts"], "a string"]},
+], ids=["params-file-etc-passwd", "artifact-a-string"])
+def test_rimcad_sim_refuses_a_damaged_manifest_in_one_line(build_copy, damage):
+    """As rimcad check reads it: nothing outside the folder read nor quoted, no traceback."""
+    path = build_copy / "manifest.json"
+    path.write_text(json.dumps(damage(json.loads(path.read_text()))))
+    proc = subprocess.run([sys.executable, "-m", "rimcad", "sim", str(build_copy), "--no-render"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr + proc.stdout, proc.stderr
+    assert proc.stderr.startswith("rimcad: error: ") and "damaged manifest" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and "root:" not in proc.stderr

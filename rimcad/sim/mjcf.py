@@ -46,7 +46,6 @@ What the model is (the numbers that are design choices say so where they stand b
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import xml.etree.ElementTree as ET
@@ -57,6 +56,7 @@ import numpy as np
 
 from rimcad.atomic import write_text
 from rimcad.errors import InputError
+from rimcad.manifest import MANIFEST, read_manifest
 from rimcad.mechanics import nitinol
 from rimcad.params import load_hand
 from rimcad.params.schema import HandSpec
@@ -216,17 +216,18 @@ class BuildFolder:
 def read_build(build_dir: Path) -> BuildFolder:
     """The manifest, parameters, skeleton and STL paths of a build; InputError if incomplete."""
     folder = Path(build_dir)
-    path = folder / "manifest.json"
-    try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-        params = folder / manifest["params_file"]
-        parts = {a["name"]: a for a in manifest["artifacts"] if a.get("kind") == "part"}
-    except FileNotFoundError:
+    path = folder / MANIFEST
+    if not path.is_file():
         raise InputError("not a build folder: no manifest.json", file=str(folder),
-                         allowed="a folder written by rimcad build, e.g. out/rim_hand") from None
-    except (ValueError, KeyError, TypeError) as exc:
-        raise InputError(f"unreadable manifest ({exc})", file=str(path),
-                         allowed="a manifest written by rimcad build") from None
+                         allowed="a folder written by rimcad build, e.g. out/rim_hand")
+    # Read as rimcad check reads it: a damaged manifest is refused, one naming a file outside
+    # the folder ('params_file: /etc/passwd') too, before anything it names is opened.
+    manifest, artifacts, problems = read_manifest(folder)
+    if manifest is None or problems:
+        raise InputError(f"damaged manifest: {problems[0].detail}", file=str(path),
+                         allowed="a manifest written by rimcad build (run rimcad build again)")
+    params = folder / manifest["params_file"]
+    parts = {a["name"]: a for a in artifacts if a["kind"] == "part"}
     spec = load_hand(params)
     if spec.sha256() != manifest.get("params_sha256"):
         raise InputError("the parameters do not match the manifest's params_sha256", file=str(params),
@@ -244,7 +245,7 @@ def read_build(build_dir: Path) -> BuildFolder:
     if len(dirs) != 1:
         raise InputError("the part STL files are in more than one folder", file=str(path),
                          allowed="one parts/ folder, as rimcad build writes it")
-    skins = {a["name"]: a for a in manifest["artifacts"] if a.get("kind") == "skin"}
+    skins = {a["name"]: a for a in artifacts if a["kind"] == "skin"}
     want = {p.skin for p in skin.skin_pieces(skeleton)}
     if not want <= set(skins):
         raise InputError(f"the manifest lists no skin {sorted(want - set(skins))}", file=str(path),
