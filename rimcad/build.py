@@ -6,7 +6,8 @@ output folder is the cache: a part whose key and file hashes match the previous 
 kept as it is, and a build that changes nothing never imports the CAD kernel.
 
 New files are staged in a hidden folder and moved into place only when every part has been
-made, so an interrupted build leaves the previous good output intact.
+made; from then on every change to the output goes through a rollback journal
+(rimcad.atomic.journal), so a failed or killed build leaves the previous output exactly.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ import numpy as np
 import yaml
 
 from rimcad import __version__
-from rimcad.atomic import write_bytes, write_text
+from rimcad.atomic import BACKUP, journal, recover, remove, replace, write_bytes, write_text
 from rimcad.errors import InputError, OutputError, shorten
 from rimcad.manifest import MANIFEST, inside_folder
 from rimcad.params import dump_hand, load_hand
@@ -265,6 +266,19 @@ def output_failure(exc: BaseException, out_dir: Path) -> OutputError | None:
     return None
 
 
+def recover_folder(folder: Path, flag: str = "DIR") -> bool:
+    """Before a command reads a build folder (out/<hand>/): undo a build killed while it
+    published there, under that build's lock (exit 2 if a build is running). True if undone."""
+    folder = Path(folder).absolute()
+    if not (folder / BACKUP).exists() or len(folder.parents) < 2:
+        return False
+    molds_dir = folder.parents[1] / "molds" / folder.name  # where output_dirs puts them
+    if folder.parent.name != "out":  # a copied folder: no build can be writing it
+        return recover(folder, molds_dir)
+    with build_lock(folder.parents[1], folder.name, flag):
+        return recover(folder, molds_dir)
+
+
 def prepare(params: str | Path, size: dict | None = None) -> Skeleton:
     """Load, validate and lay out the hand, sized by ``size`` (rimcad.params.scale.apply_flags'
     arguments) if given; raises InputError before anything is written."""
@@ -299,7 +313,9 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
     out_dir, _ = output_dirs(skeleton.spec, root)
     with build_lock(base, skeleton.spec.name, "--out" if root is not None else "the working folder"):
         try:
-            return _build(skeleton, root, jobs, reporter, t0)
+            recover(*output_dirs(skeleton.spec, root))  # a build killed while it published: undone first
+            with contextlib.ExitStack() as publishing:
+                return _build(skeleton, root, jobs, reporter, t0, publishing)
         except BaseException as exc:
             # Whatever stopped the build (a full disk, a bug, Ctrl-C): nothing it staged stays.
             # The workers are stopped by now (_executor), so nothing writes there any more.
@@ -310,7 +326,8 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             raise
 
 
-def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter, t0: float) -> BuildResult:
+def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter, t0: float,
+           publishing: contextlib.ExitStack) -> BuildResult:
     spec = skeleton.spec
     out_dir, molds_dir = output_dirs(spec, root)
     code = cad_code_digest()
@@ -396,22 +413,20 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     except InputError:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    # Every part is made: move the staged files into place, then write the manifest.
+    # Every part is made: move the staged files into place, then write the rest, the manifest
+    # last. Each file is published live (the model reads the parts, the report the GLB), all of
+    # them under one journal: any failure from here on puts the previous output back.
+    publishing.enter_context(journal(out_dir, molds_dir))  # held until this returns; undone if it raises
     for part, _, files in todo:
         for rel in files.values():
-            target = out_dir / rel
-            target.parent.mkdir(parents=True, exist_ok=True)
-            os.replace(staging / rel, target)
+            replace(staging / rel, out_dir / rel)
     if assembly_todo:
-        (out_dir / "assembly").mkdir(parents=True, exist_ok=True)
-        os.replace(staging / assembly_files["step"], out_dir / assembly_files["step"])
+        replace(staging / assembly_files["step"], out_dir / assembly_files["step"])
     for c in cast_todo:
         for rel in c.skin_files.values():
-            (out_dir / rel).parent.mkdir(parents=True, exist_ok=True)
-            os.replace(staging / rel, out_dir / rel)
+            replace(staging / rel, out_dir / rel)
         for rel in c.mold_files.values():
-            (out_dir / rel).parent.mkdir(parents=True, exist_ok=True)
-            os.replace(staging / MOLD_STAGING / Path(rel).name, out_dir / rel)
+            replace(staging / MOLD_STAGING / Path(rel).name, out_dir / rel)
     if staging.exists():
         shutil.rmtree(staging)
 
@@ -491,7 +506,6 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     }
     header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
     write_text(out_dir / RESOLVED, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
-    write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     # The MuJoCo model reads the manifest and the parts it lists, so it comes last; it is
     # rewritten only when a part, the parameters or the simulation code changed, or the
     # skeleton's (its tendon routes place the model's sites).
@@ -505,6 +519,8 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
             and all(_sha256(out_dir / rel) == old_sim["sha256"].get(k) for k, rel in sim_files.items())):
         from rimcad.sim import write_sim
 
+        # The model reads the manifest: written so far for it (a cached model needs none).
+        write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
         written = write_sim(out_dir)
         sim_files = {k: str(Path(v).relative_to(out_dir)) for k, v in written.items()}
     artifacts.append({"name": f"{spec.name}_mjcf", "kind": "mjcf", "files": sim_files, "cache_key": sim_key,
@@ -519,7 +535,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
         for rel in entry.get("files", {}).values():
             # inside_folder: a damaged or hostile manifest names no file outside the output to remove.
             if rel not in listed and inside_folder(rel, up=2) and (out_dir / rel).is_file():
-                (out_dir / rel).unlink()
+                remove(out_dir / rel)
     write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return BuildResult(spec, out_dir, molds_dir, manifest,
                        built=[p.name for p, _, _ in todo], cached=[p.name for p, _, _, r in plan if r],

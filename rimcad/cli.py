@@ -62,6 +62,10 @@ def _main(argv: list[str] | None) -> int:
                            size=size if any(v is not None for v in size.values()) else None)
             print_summary(result)
             return 0
+        if args.command in ("check", "sim"):
+            from rimcad.build import recover_folder
+
+            recover_folder(Path(args.dir))  # a build killed while publishing there: its output undone first
         if args.command == "check":
             from rimcad.check import check_build, print_report
 

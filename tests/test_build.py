@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 import yaml
 
 from conftest import DEFAULT_PARAMS, ROOT
@@ -205,8 +206,10 @@ def test_an_unwritable_out_is_refused_before_anything_is_made(tmp_path):
     assert afile.read_text() == "not a folder\n" and sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
     ro = tmp_path / "ro"
     ro.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(ro)], capture_output=True).returncode:
-        return  # not allowed to mount here: the cases above still ran
+    mount = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(ro)], capture_output=True, text=True)
+    if mount.returncode:
+        pytest.skip(f"the read-only file system case needs a mount (root): {mount.stderr.strip()[:120]}; "
+                    "the file, device and folder-under-a-file cases above ran")
     try:
         message = _one_line(_rimcad("build", str(DEFAULT_PARAMS), "--out", str(ro / "x")), 2)
         assert "read-only file system" in message
@@ -276,8 +279,6 @@ def test_a_full_disk_is_one_line_and_leaves_the_output(build_copy, tmp_path):
     used_kb = sum(p.stat().st_size for p in build_copy.parents[1].rglob("*") if p.is_file()) // 1024
     if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={used_kb + 2048}k", "tmpfs", str(disk)],
                       capture_output=True).returncode:
-        import pytest
-
         pytest.skip("cannot mount a small tmpfs here (needs root); the simulated write error covers the path")
     try:
         for sub in ("out", "molds"):
@@ -313,3 +314,75 @@ def test_ctrl_c_stops_every_worker_quietly_and_removes_what_was_staged(build_cop
     assert not (build_copy / ".staging").exists()
     assert not list(build_copy.rglob("*.part"))
     assert _hashes(build_copy) == before
+
+
+# --- the publishing phase: all or nothing, by the rollback journal (rimcad.atomic) ------------
+
+def _ring_tip_changed(tmp_path: Path) -> Path:
+    """One part changes (ring_distal), with the ring's skin and molds, the assembly, the model,
+    the plates and the report: a rebuild that rewrites files in every folder of the output."""
+    params = yaml.safe_load(DEFAULT_PARAMS.read_text())
+    params["fingers"]["ring"]["width_mm"]["tip"] = 8.0
+    changed = tmp_path / "ring_changed.yaml"
+    changed.write_text(yaml.safe_dump(params))
+    return changed
+
+
+def _no_trace_of_a_build(out_dir: Path) -> None:
+    molds = out_dir.parents[1] / "molds" / out_dir.name
+    assert not (out_dir / ".staging").exists()
+    assert not (out_dir / ".previous").exists() and not (molds / ".previous").exists()  # backups, journal
+    assert not list(out_dir.rglob("*.part")) and not list(molds.rglob("*.part"))
+
+
+def test_a_write_error_at_the_last_write_puts_the_whole_previous_output_back(build_copy, tmp_path, monkeypatch):
+    """The disk fills at the very last write (the final manifest), after the new parts, skins,
+    molds, GLB, plates, model and report are in place: every file, molds too, is the
+    previous one again, byte for byte, and nothing of the failed build remains."""
+    import errno
+
+    import rimcad.build
+    from rimcad.errors import OutputError
+
+    molds = build_copy.parents[1] / "molds" / "rim_hand"
+    before, molds_before = _hashes(build_copy), _hashes(molds)
+    real_write_text, manifests = rimcad.build.write_text, []
+
+    def disk_full_at_the_final_manifest(target, text):
+        if Path(target).name == "manifest.json":
+            manifests.append(_hashes(build_copy))
+            if len(manifests) == 2:  # the first is written for the model to read; the second is the last write
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(target))
+        real_write_text(target, text)
+
+    monkeypatch.setattr(rimcad.build, "write_text", disk_full_at_the_final_manifest)
+    with pytest.raises(OutputError) as failed:
+        rimcad.build.build(_ring_tip_changed(tmp_path), root=build_copy.parents[1], jobs=1)
+    assert "manifest.json: No space left on device; the previous output is left as it was" in str(failed.value)
+    published = manifests[-1]  # the output just before the failure: the new build all but its manifest
+    assert published["parts/ring_distal.stl"] != before["parts/ring_distal.stl"]
+    assert published["report.html"] != before["report.html"] and published["sim/rim_hand.xml"] != before["sim/rim_hand.xml"]
+    assert _hashes(build_copy) == before and _hashes(molds) == molds_before
+    _no_trace_of_a_build(build_copy)
+
+
+def test_a_build_killed_while_it_publishes_is_undone_by_the_next_command(build_copy, tmp_path):
+    """SIGKILL (no cleanup code runs) once the staged parts and the GLB are in place, as the
+    plates are written: the next rimcad build on that folder first puts the previous files
+    back (the very files: the same inodes) and then finds nothing to rebuild."""
+    root = build_copy.parents[1]
+    molds = root / "molds" / "rim_hand"
+    before, molds_before = _hashes(build_copy), _hashes(molds)
+    inode = (build_copy / "parts" / "ring_distal.stl").stat().st_ino
+    code = ("import os, signal, rimcad.build as b; "
+            "b.write_plates = lambda *a, **k: os.kill(os.getpid(), signal.SIGKILL); "
+            f"b.build({str(_ring_tip_changed(tmp_path))!r}, root={str(root)!r}, jobs=1)")
+    killed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    assert _hashes(build_copy)["parts/ring_distal.stl"] != before["parts/ring_distal.stl"]  # killed half-published
+    assert (build_copy / ".previous" / "journal.json").is_file()
+    proc = _rimcad("build", str(DEFAULT_PARAMS), "--out", str(root), "--quiet", "--jobs", "1")
+    assert proc.returncode == 0, proc.stderr
+    assert (build_copy / "parts" / "ring_distal.stl").stat().st_ino == inode  # restored, not rebuilt
+    assert _hashes(build_copy) == before and _hashes(molds) == molds_before
+    _no_trace_of_a_build(build_copy)
