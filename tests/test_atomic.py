@@ -45,14 +45,16 @@ def _change_everything(out, molds, tmp_path):
     remove(out / "stale.txt")  # a stale file removed
 
 
-def test_a_failure_puts_every_file_back_and_leaves_no_trace(folders, tmp_path):
+@pytest.mark.parametrize("failure", [OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), "manifest.json"),
+                                     KeyboardInterrupt()], ids=["full-disk", "ctrl-c"])
+def test_a_failure_puts_every_file_back_and_leaves_no_trace(folders, tmp_path, failure):
     out, molds = folders
     before = _state(out, molds)
-    with pytest.raises(OSError):
+    with pytest.raises(type(failure)):
         with journal(out, molds):
             _change_everything(out, molds, tmp_path)
             assert (out / BACKUP / JOURNAL).is_file()  # on disk while the change is under way
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(out / "manifest.json"))
+            raise failure
     assert _state(out, molds) == before  # the same files, inodes too; no backup, no journal, no new folder
 
 
@@ -117,3 +119,37 @@ def test_a_journal_naming_a_file_outside_the_folders_is_refused_untouched(folder
     with pytest.raises(OutputError, match="not a file of this build"):
         recover(out, molds)
     assert victim.read_text() == "not the build's"
+
+
+def test_a_rollback_on_a_full_disk_needs_no_space(tmp_path):
+    """On a real file system with no byte free (a 1 MB tmpfs, where this test may mount one),
+    the write that finds the disk full fails and every change before it is undone."""
+    import subprocess
+
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mount = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)], capture_output=True, text=True)
+    if mount.returncode:
+        pytest.skip(f"needs a mount (root): {mount.stderr.strip()[:120]}; the simulated failures above ran")
+    try:
+        out, molds = disk / "out" / "hand", disk / "molds" / "hand"
+        for folder in (out / "sub", molds):
+            folder.mkdir(parents=True)
+        (out / "a.txt").write_text("old a")
+        (out / "stale.txt").write_text("old stale")
+        (out / "sub" / "b.txt").write_text("old b")
+        (molds / "m.stl").write_text("old mold")
+        before = _state(out, molds)
+        with pytest.raises(OSError) as full:
+            with journal(out, molds):
+                _change_everything(out, molds, disk)
+                with open(disk / "filler", "wb") as f:  # outside the output: the rest of the disk
+                    with pytest.raises(OSError):
+                        while True:
+                            f.write(b"\0" * 65536)
+                            f.flush()
+                write_text(out / "sub" / "b.txt", "new b" * 1000)
+        assert full.value.errno == errno.ENOSPC
+        assert _state(out, molds) == before
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
