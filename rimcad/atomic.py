@@ -217,13 +217,15 @@ def recover(*roots: str | Path) -> bool:
         _remove_backups(roots)  # a commit killed between removing its journal and its backups
         return False
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise OutputError(f"cannot roll back the interrupted build: {path} is unreadable ({shorten(str(exc), 80)})")
+        raise OutputError(f"cannot roll back the interrupted build: {path} is unreadable ({shorten(str(exc), 80)}); "
+                          f"remove {BACKUP}/ and build again (the build then remakes what disagrees)")
     resolved = [Path(r).resolve() for r in roots]
     for entry in entries if isinstance(entries, list) else [None]:
         paths = [entry.get("path"), entry.get("backup", "")] if isinstance(entry, dict) else [None]
         if not all(isinstance(p, str) and _within((home / p).resolve(), resolved) is not None for p in paths if p != ""):
             raise OutputError(f"cannot roll back the interrupted build: {path} names "
-                              f"{shorten(repr(entry), 80)}, not a file of this build")
+                              f"{shorten(repr(entry), 80)}, not a file of this build; remove {BACKUP}/ and build "
+                              "again (the build then remakes what disagrees)")
     _undo(home, entries, roots)
     return True
 
