@@ -39,6 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rimcad.atomic import replace
+
 PROGRAM = "prusa-slicer"
 PROFILE = "prusaslicer_pla.ini"
 # One minute of CPU slices the largest plate several times over; a run past this is hung.
@@ -214,13 +216,18 @@ def run_plates(path: str, jobs: list[tuple[str, Path, Path, Settings]]) -> list[
                 run.error = "no G-code written"
             if run.ok:  # its first line's date and time made each run's bytes differ
                 tmp.write_text(_STAMP.sub(r"\1", text, count=1), encoding="utf-8")
-                os.replace(tmp, gcode)
+                replace(tmp, gcode)  # through the build's journal: a failed build puts the old one back
             elif tmp.exists():
                 tmp.unlink()
             runs.append(run)
         return runs
     finally:
         os.unlink(profile.name)
+        for _, _, tmp, _, proc in procs:  # an interrupted run leaves no half G-code behind
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+            tmp.unlink(missing_ok=True)
 
 
 def plate_key(entry: dict, plate: dict, spec, slicer: str) -> str:

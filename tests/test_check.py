@@ -277,7 +277,7 @@ def test_check_on_a_damaged_folder_reports_every_file_and_never_crashes(build_co
     failed = {(f.artifact, f.check) for f in check_build(build_copy).failures}
     n = len(m["artifacts"]) - 1
     assert {("index_middle", "stl readable"), ("ring_distal", "stl readable"),
-            ("rim_hand_assembly", "step file unchanged"), ("rim_hand_assembly", "glb readable"),
+            ("rim_hand_assembly", "step file unchanged"), ("rim_hand_assembly", "glb reads"),
             ("rim_hand_plates", "plates/plate_1.3mf reads back"), ("rim_hand_mjcf", "xml well formed"),
             ("rim_hand_bom", "csv file unchanged"), ("manifest", f"artifact {n} well formed")} <= failed, failed
 
