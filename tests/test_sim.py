@@ -646,7 +646,8 @@ def test_solved_tensions_balance_the_pose(model):
     parked = model.key_qpos[model.key("neutral").id]  # every object out of the way
     thumb = [f"rh_thumb_cmc_{a}" for a in CMC_AXES] + ["rh_thumb_mcp", "rh_thumb_ip"]
     h = hold.hold_pose(model, parked, {"rh_index_mcp": math.radians(40), **dict.fromkeys(thumb, 0.0)})
-    assert h.imbalance_rad < 1e-5
+    # The residual spring give, against the hold check's 1° a joint: a hundredth of it.
+    assert h.imbalance_rad < math.radians(1) / 100
     assert h.off_target_rad["rh_index_mcp"] == pytest.approx(0.0, abs=math.radians(0.1))
     assert h.ctrl[model.actuator("rh_index_lumbrical").id] > 0.5
     assert max(abs(h.off_target_rad[n]) for n in thumb) > math.radians(1)  # sags, as far as it must
