@@ -98,9 +98,11 @@ def test_changing_one_finger_rebuilds_that_finger_only(build_copy, tmp_path):
 
 
 def test_two_builds_are_byte_identical(built, tmp_path):
-    """A second cold build in another folder, by the command line, gives the same bytes."""
+    """A second cold build in another folder, by the command line, gives the same bytes (the
+    slicer as a user has it, as the session build had it: the G-code is compared too)."""
+    env = {k: v for k, v in os.environ.items() if k != "RIMCAD_SLICER"}
     proc = subprocess.run([sys.executable, "-m", "rimcad", "build", str(DEFAULT_PARAMS), "--out", str(tmp_path),
-                           "--jobs", "2", "--quiet"], capture_output=True, text=True)
+                           "--jobs", "2", "--quiet"], capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr
     assert _hashes(tmp_path / "out" / "rim_hand") == _hashes(built.out_dir)
     assert "20 built" in proc.stdout and "total (20 parts)" in proc.stdout
