@@ -33,7 +33,7 @@ import yaml
 
 from rimcad import __version__
 from rimcad.atomic import BACKUP, journal, recover, remove, replace, write_bytes, write_text
-from rimcad.errors import InputError, OutputError, shorten
+from rimcad.errors import FILE_CHARS, InputError, OutputError, shorten
 from rimcad.manifest import MANIFEST, inside_folder
 from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
@@ -205,15 +205,15 @@ def check_output_root(root: Path, flag: str) -> None:
             probe = probe.parent  # the nearest existing folder is the one the build creates in
         if not probe.is_dir():
             what = "a device" if probe.is_char_device() or probe.is_block_device() else "a file"
-            raise InputError(f"{shorten(str(probe), 200)} is {what}, not a folder", key=flag, value=str(root),
+            raise InputError(f"{shorten(str(probe), FILE_CHARS)} is {what}, not a folder", key=flag, value=str(root), value_chars=FILE_CHARS,
                              allowed=OUT_ALLOWED)
     except OSError as exc:
-        raise InputError(f"cannot be used: {exc.strerror or exc}", key=flag, value=str(root),
+        raise InputError(f"cannot be used: {exc.strerror or exc}", key=flag, value=str(root), value_chars=FILE_CHARS,
                          allowed=OUT_ALLOWED) from None
     if not os.access(probe, os.W_OK | os.X_OK):
         read_only = os.statvfs(probe).f_flag & os.ST_RDONLY
         why = "on a read-only file system" if read_only else "not writable by this user"
-        raise InputError(f"{shorten(str(probe), 200)} is {why}", key=flag, value=str(root), allowed=OUT_ALLOWED)
+        raise InputError(f"{shorten(str(probe), FILE_CHARS)} is {why}", key=flag, value=str(root), value_chars=FILE_CHARS, allowed=OUT_ALLOWED)
 
 
 LOCK_SUFFIX = ".lock"
@@ -226,26 +226,51 @@ def build_lock(root: Path, name: str, flag: str):
     A second build of the same hand into the same root is refused at once (exit 2) rather
     than made to wait: both would write one staging folder and one set of files, and a build
     waiting behind a long one looks hung; two hands into one root do not conflict and both
-    run. The lock is the kernel's (flock), so a killed build never leaves it held."""
+    run. The lock is the kernel's (flock), so a killed build never leaves it held. The file
+    is removed when the lock is released (and ``out/`` too if this build made it and left it
+    empty), so a refused build leaves the output root as it found it."""
     path = root / "out" / f".{name}{LOCK_SUFFIX}"
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-    except OSError as exc:
-        raise InputError(f"cannot create {shorten(str(path), 200)}: {exc.strerror or exc}", key=flag,
-                         value=str(root), allowed=OUT_ALLOWED) from None
-    with os.fdopen(fd, "r+") as lock:
+    made_out = not path.parent.exists()
+    for _ in range(100):  # each retry follows a holder that removed the file as it released
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        except FileNotFoundError:
+            continue  # out/ was removed between the two calls by a build releasing its lock
+        except OSError as exc:
+            raise InputError(f"cannot create {shorten(str(path), FILE_CHARS)}: {exc.strerror or exc}", key=flag,
+                             value=str(root), value_chars=FILE_CHARS, allowed=OUT_ALLOWED) from None
+        lock = os.fdopen(fd, "r+")
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = lock.read(32).strip()
+            lock.close()
             raise InputError(f"another rimcad build{f' (process {holder})' if holder.isdigit() else ''} is "
-                             f"writing {name} into this folder (it holds {shorten(str(path), 200)})", key=flag,
-                             value=str(root), allowed="wait for it to finish, or build into another --out") from None
+                             f"writing {name} into this folder (it holds {shorten(str(path), FILE_CHARS)})", key=flag,
+                             value=str(root), value_chars=FILE_CHARS, allowed="wait for it to finish, or build into another --out") from None
+        try:
+            same = os.stat(path).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        lock.close()  # locked a file its holder had just removed: lock the one now there
+    else:
+        raise InputError(f"cannot lock {shorten(str(path), FILE_CHARS)}: it keeps being replaced", key=flag,
+                         value=str(root), value_chars=FILE_CHARS, allowed=OUT_ALLOWED)
+    try:
         lock.truncate(0)
         lock.write(str(os.getpid()))
         lock.flush()
         yield
+    finally:
+        with contextlib.suppress(OSError):
+            path.unlink()  # still held: a build that opened it meanwhile sees it gone and retries
+        lock.close()
+        if made_out:
+            with contextlib.suppress(OSError):
+                path.parent.rmdir()  # only if empty: a refused first build leaves no out/
 
 
 # Below this, a failed write is told as a full disk (design choice: a part's STEP and STL are

@@ -79,12 +79,14 @@ class RimcadError(Exception):
 
 
 class InputError(RimcadError):
-    """Bad input: unreadable or invalid parameters, an impossible hand, bad arguments (exit 2)."""
+    """Bad input: unreadable or invalid parameters, an impossible hand, bad arguments (exit 2).
+    ``value_chars`` bounds the value shown: a path given as the value is shown as long as a
+    file name is (FILE_CHARS)."""
 
     exit_code = 2
 
     def __init__(self, message: str, *, file: str | None = None, key: str | None = None,
-                 value: object = None, allowed: str | None = None):
+                 value: object = None, allowed: str | None = None, value_chars: int = VALUE_CHARS):
         self.file, self.key, self.value, self.allowed = file, key, value, allowed
         self.message = message
         parts = []
@@ -96,7 +98,7 @@ class InputError(RimcadError):
         text = shorten(message, MESSAGE_CHARS)
         text = f"{head}: {text}" if head else text
         if value is not None:
-            text += f" (got {show_value(value)})"
+            text += f" (got {show_value(value, value_chars)})"
         if allowed:
             text += f"; allowed: {shorten(allowed, MESSAGE_CHARS)}"
         super().__init__(text)

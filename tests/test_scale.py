@@ -249,7 +249,7 @@ RAILS = [
     # breadths are a little over the base's (88.5 mm), so that the lengths' rails are found
     # without a search for the gaps' floors at every probe; the narrow side has its own test.
     ("hand_length_mm", {"hand_breadth_mm": 90.0}, 140.0, "too short for its rolling radii"),
-    ("hand_breadth_mm", {"hand_length_mm": 194.0}, 70.0, "narrower than the design makes at this length"),
+    ("hand_breadth_mm", {"hand_length_mm": 194.0}, 70.0, "the design cannot make a hand this narrow: at this length"),
     ("finger_length_mm.little", {"hand_length_mm": 194.0, "hand_breadth_mm": 90.0}, 45.0, "too short"),
     ("thumb_length_mm", {"hand_length_mm": 194.0, "hand_breadth_mm": 90.0}, 30.0, "less than print.min_wall_mm"),
 ]

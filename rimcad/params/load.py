@@ -39,7 +39,9 @@ class _Reader:
             # null) as its value would be.
             name = unknown[0] if isinstance(unknown[0], str) else show_value(unknown[0])
             where = f"{path}.{name}" if path else name
-            self.fail(where, "unknown key", None, f"one of {list(keys + optional)}")
+            exc = InputError("unknown key", file=self.file, key=where, allowed=f"one of {list(keys + optional)}")
+            exc.unknown_under = path  # where the key is: a base's own key names are its contents
+            raise exc
         missing = [k for k in keys if k not in node]
         if missing:
             where = f"{path}.{missing[0]}" if path else missing[0]
@@ -158,7 +160,11 @@ def _base_refused(exc: InputError, file: str, tree: dict) -> InputError:
     """A user file's base that is not a valid parameter set, told as the user file's mistake:
     its ``base`` key and value, and what is wrong in the base without the base's contents (a
     ``base: /etc/passwd`` must not print the password file)."""
-    where = f" at its key '{shorten(exc.key, KEY_CHARS)}'" if exc.key else ""
+    if hasattr(exc, "unknown_under"):
+        under = exc.unknown_under
+        where = f" under its key '{shorten(under, KEY_CHARS)}'" if under else " at its top level"
+    else:
+        where = f" at its key '{shorten(exc.key, KEY_CHARS)}'" if exc.key else ""
     return InputError(f"the base is not a valid parameter set ({exc.message}{where})", file=file, key="base",
                       value=tree.get("base"), allowed="a whole parameter file, e.g. rim_hand.yaml")
 

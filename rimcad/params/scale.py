@@ -114,6 +114,7 @@ RULES: tuple[tuple[str, str | tuple[str, ...], str], ...] = (
     ("palm.carpal_width_mm", "section_breadth", "the carpals' breadth"),
     ("palm.carpal_height_mm", "section_length", "as the metacarpal bases it meets"),
     ("palm.mount_*", "fixed", "stock M2 screws"),
+    ("palm.wrist_flat_mm", "length", "the seats' stagger along the hand, which the rays' bases set"),
     ("nitinol.mcp_pair_spacing_mm", "fixed", "two stock crimp sleeves side by side and a wall"),
     ("nitinol.*", "fixed", "stock wire, bore fit and crimp sleeves"),
     ("tendon.exit_setback_mm", "section_radii", "clears the rolling contact, which scales with r"),
@@ -339,7 +340,7 @@ def gap_floors(base: HandSpec, f: Factors, narrow: bool = True) -> GapFloors:
         if fail is not None:
             held |= {pairs[k]}
             gaps[k] = max(1.0, f.length, f.fingers[rays[k]], f.fingers[rays[k + 1]])
-            why.append(f"held: no closer than the base's even at the base's length ({fail})")
+            why.append(f"held, clashing even at the base's spacing ({fail})")
             continue
         if not narrow:
             why.append("spreads with the breadth")
@@ -430,8 +431,8 @@ def _solve_narrow(base: HandSpec, f: Factors, target: float) -> Factors:
     if target < narrowest - 1e-9:
         gaps = "; ".join(f"{a}–{b} {'' if frozenset((a, b)) in fl.held else f'to {g:.0%}, '}{why}" for (a, b), g, why in
                          zip(zip(fl.rays[:-1], fl.rays[1:]), fl.floors, fl.binding))
-        raise NarrowError(narrowest, f"narrower than the design makes at this length: the sections do not shrink and each "
-                         f"gap between the rays closes only until two parts would come within "
+        raise NarrowError(narrowest, f"at this length the sections do not shrink and each "
+                         f"gap between the rays closes only until two parts come within "
                          f"alignment.clearance_mm = {base.alignment.clearance_mm:g} over the range of motion "
                          f"({gaps})", key="fingers.*.base_mm",
                          allowed=f"a hand breadth of at least {math.ceil(narrowest * 10) / 10:g} mm")
