@@ -47,13 +47,17 @@ def pose_grid(skeleton: Skeleton, steps: int = POSE_STEPS) -> list[tuple]:
     return poses
 
 
-def _placed(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold], pose) -> dict[str, manifold3d.Manifold]:
-    return {name: meshes[name].transform(t[:3, :]) for name, t in skeleton.frames(*pose).items()}
+def box_corners(mesh: manifold3d.Manifold) -> np.ndarray:
+    """The eight corners of a mesh's box."""
+    lo, hi = np.asarray(mesh.bounding_box()).reshape(2, 3)
+    return np.array([(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
-def _boxes_touch(a: manifold3d.Manifold, b: manifold3d.Manifold) -> bool:
-    ba, bb = np.asarray(a.bounding_box()), np.asarray(b.bounding_box())
-    return bool(np.all(ba[:3] <= bb[3:]) and np.all(bb[:3] <= ba[3:]))
+def boxes_meet(corners: np.ndarray, frame: np.ndarray, box: np.ndarray) -> bool:
+    """Whether the box round ``corners`` moved by ``frame`` meets ``box`` (min xyz, max xyz):
+    when it does not, nothing inside the one meets anything inside the other."""
+    p = corners @ frame[:3, :3].T + frame[:3, 3]
+    return bool(np.all(p.min(axis=0) <= box[3:]) and np.all(box[:3] <= p.max(axis=0)))
 
 
 def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold],
@@ -78,16 +82,35 @@ def check_interference(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
     pairs += list(itertools.combinations(thumb, 2))
     pairs += [(t, p) for t in thumb for p in [carpal, *(p.name for p in skeleton.finger_parts())]]
     worst = {p: (0.0, None) for p in pairs}
+    corners = {n: box_corners(m) for n, m in meshes.items()}
+    boxes = {n: np.asarray(m.bounding_box()) for n, m in meshes.items()}
+    # A pair is measured in a's own frame, b moved there (a rigid move keeps volumes and gaps),
+    # so only b's mesh moves. Its place there depends only on the joints between the two (a
+    # phalanx and the next one on the PIP alone), so across the grid most pairs come back to a
+    # place already measured: each is measured once.
+    measured: dict[tuple, float] = {}
+
+    def relative(frames, inverse, a: str, b: str) -> tuple[np.ndarray, tuple]:
+        rel = inverse[a] @ frames[b]
+        return rel, (a, b, np.round(rel, 9).tobytes())
+
     for pose in poses:
-        placed = _placed(skeleton, meshes, pose)
+        frames = skeleton.frames(*pose)
+        inverse = {n: np.linalg.inv(t) for n, t in frames.items()}
         for a, b in pairs:
-            if not _boxes_touch(placed[a], placed[b]):
-                continue
-            v = (placed[a] ^ placed[b]).volume()
+            rel, key = relative(frames, inverse, a, b)
+            if not boxes_meet(corners[b], rel, boxes[a]):
+                continue  # exact: each box holds its mesh
+            if key not in measured:
+                measured[key] = (meshes[a] ^ meshes[b].transform(rel[:3, :])).volume()
+            v = measured[key]
             if v > worst[(a, b)][0]:
                 worst[(a, b)] = (v, pose)
         for a, b in adjacent:
-            gap = placed[a].min_gap(placed[b], 1.0)
+            rel, key = relative(frames, inverse, a, b)
+            if ("gap", key) not in measured:
+                measured[("gap", key)] = meshes[a].min_gap(meshes[b].transform(rel[:3, :]), 1.0)
+            gap = measured[("gap", key)]
             if gap > widest[(a, b)][0]:
                 widest[(a, b)] = (gap, pose)
     out = []

@@ -18,6 +18,7 @@ import manifold3d
 import numpy as np
 
 from rimcad.mesh.channels import probe
+from rimcad.mesh.interference import box_corners, boxes_meet
 from rimcad.mesh.validity import Finding
 from rimcad.skeleton import Skeleton
 
@@ -61,12 +62,13 @@ def _lying(normal: np.ndarray, u: np.ndarray, height: float) -> np.ndarray:
 
 def check_tendon_paths(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold], poses) -> list[Finding]:
     radius = skeleton.spec.tendon.diameter_mm / 2
+    boxes = {n: np.asarray(m.bounding_box()) for n, m in meshes.items()}
     out = []
     for tendon, route in skeleton.tendon_routes().items():
         lift = lift_mm(skeleton, route)
         worst, where, longest = 0.0, None, 0.0
         for pose in poses:
-            placed = None
+            inverse = None
             for a, b, na, nb in spans(skeleton, route, pose):
                 length = float(np.linalg.norm(b - a))
                 longest = max(longest, length)
@@ -75,9 +77,15 @@ def check_tendon_paths(skeleton: Skeleton, meshes: dict[str, manifold3d.Manifold
                 u = (b - a) / length
                 rod = probe(a + u * END_TRIM_MM + _lying(na, u, radius + lift),
                             b - u * END_TRIM_MM + _lying(nb, u, radius + lift), radius)
-                if placed is None:
-                    placed = {n: meshes[n].transform(t[:3, :]) for n, t in skeleton.frames(*pose).items()}
-                hit = sum((rod ^ m).volume() for m in placed.values())
+                if inverse is None:  # each part's frame at this pose, inverted
+                    inverse = {n: np.linalg.inv(t) for n, t in skeleton.frames(*pose).items()}
+                # The rod is taken into each part's own frame (a rigid move keeps the volume),
+                # so no part's mesh is moved, and it is intersected only with the parts whose
+                # boxes its own box meets there (exact: a box holds its mesh; most spans pass
+                # two or three parts of the twenty).
+                ends = box_corners(rod)
+                hit = sum((rod.transform(inv[:3, :]) ^ meshes[n]).volume() for n, inv in inverse.items()
+                          if boxes_meet(ends, inv, boxes[n]))
                 if hit > worst:
                     worst, where = hit, pose
         detail = (f"longest free span {longest:.1f} mm; material on the path {worst:.4f} mm³ over {len(poses)} "

@@ -12,8 +12,9 @@ the carpal block round the bearing's seat.
 
 from __future__ import annotations
 
-import math
 import dataclasses
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -248,6 +249,17 @@ def build_thumb(spec: HandSpec) -> ThumbSkeleton:
         cmc1_wires=layout.wires, rotation_stop_deg=(layout.stop.engage_deg, layout.stop.engage_neg_deg))
 
 
+@functools.lru_cache(maxsize=64)
+def _rotation_stop(base_gap_mm: float, face_x_mm: float, half_height_mm: float, pocket_radius_mm: float,
+                   wall_mm: float, tilt_deg: float, rom_deg: float):
+    """The rotation stop for these dimensions, designed once: the design places its pin at
+    thousands of poses (a quarter of a second), and it depends on nothing else, so the sizing,
+    which lays out a hand many times over, and every hand whose thumb base is the stock
+    shaft's share it (the result is immutable)."""
+    return design_stop(lambda cmc: metacarpal_pose(cmc, base_gap_mm), base_gap_mm, face_x_mm, half_height_mm,
+                       pocket_radius_mm, wall_mm, tilt_deg, rom_deg, STOP_PIN_Z_MM)
+
+
 class _ThumbLayout(_Layout):
     """The finger layout's feature makers, on the thumb's three parts."""
 
@@ -268,9 +280,9 @@ class _ThumbLayout(_Layout):
                                                                           + n.crimp_clearance_mm)
         self.seat_depth = max(c.bearing_outer_diameter_mm, -pocket_end + self.wall)
         face = c.bearing_width_mm / 2  # the seat's and the guide's front face
-        self.stop = design_stop(lambda cmc: metacarpal_pose(cmc, c.base_gap_mm), c.base_gap_mm, face,
-                                thumb.height_mm["base"] / 2, (c.bearing_outer_diameter_mm + BEARING_POCKET_CLEARANCE_MM) / 2,
-                                self.wall, c.bearing_tilt_deg, c.rom_deg, STOP_PIN_Z_MM)
+        self.stop = _rotation_stop(c.base_gap_mm, face, thumb.height_mm["base"] / 2,
+                                   (c.bearing_outer_diameter_mm + BEARING_POCKET_CLEARANCE_MM) / 2,
+                                   self.wall, c.bearing_tilt_deg, c.rom_deg)
         self.guide_length = max(GUIDE_LENGTH_MM, face - self.stop.slot.x0_mm + self.wall)
 
     def features_metacarpal(self, part):
