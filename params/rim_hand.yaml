@@ -131,6 +131,14 @@ palm:
   mount_screw_diameter_mm: 2.2    # design choice: clearance for an M2 screw
   mount_pilot_diameter_mm: 1.6    # design choice: an M2 thread-forming pilot in the print
   mount_screw_depth_mm: 8.0       # design choice: thread engagement in the metacarpal base
+  # Design choice: the seats' wrist faces are staggered and tilted by the arch, so the block has
+  # no face to print on (it stood on a corner). Its wrist end is cut flat, normal to the hand's
+  # long axis, this far distal of the seats' most proximal wrist-face corner, or less where a
+  # seat's closed feature would keep less than print.min_wall_mm (here the thumb seat's crimp
+  # pockets hold it to 2.68 mm); the channels and screw holes that leave the wrist faces leave
+  # the flat instead. On it the first layer covers about a quarter of the block's shadow and
+  # more (rimcad.plates' rule).
+  wrist_flat_mm: 3.0
 
 nitinol:
   diameter_mm: 0.584              # paper section 2.2.2

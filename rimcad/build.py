@@ -38,6 +38,7 @@ from rimcad.manifest import MANIFEST, inside_folder
 from rimcad.params import dump_hand, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.skeleton import Skeleton, build_skeleton
+from rimcad.skeleton.palm import WRIST_DOWN, CarpalGeometry
 from rimcad.molds.plan import cast_entries, plan_casts
 from rimcad.plates import PlatesPlan, PrintItem, plan_plates, write_plates
 from rimcad.workers import ignore_interrupt, run_assembly, run_cast, run_part
@@ -184,7 +185,8 @@ def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list
     """Every printed part and mold piece, read from where this build has it (staged or kept)."""
     staging = out_dir / STAGING
     items = [PrintItem(p.name, "skeleton", (staging if p.name in results else out_dir) / f["stl"],
-                       (results.get(p.name) or previous[p.name])["sha256"]["stl"]) for p, _, f, _ in plan]
+                       (results.get(p.name) or previous[p.name])["sha256"]["stl"],
+                       WRIST_DOWN if isinstance(p, CarpalGeometry) else None) for p, _, f, _ in plan]
     items += [PrintItem(a["name"], "molds", staging / MOLD_STAGING / Path(a["files"]["stl"]).name
                         if a["casts"] in staged_casts else out_dir / a["files"]["stl"], a["sha256"]["stl"], tuple(a["pull"]))
               for a in cast_artifacts if a["kind"] == "mold"]

@@ -30,15 +30,15 @@ MCP end alone, the PIP end 1 mm in the air and its centre of mass 5.5 mm beyond 
 the tapered side's own plane it lies flat, its z axis 0.2-3.2° from the vertical: a 9 mm arc
 tilted 3° is an ellipse 0.14 % out of round, still one smooth path in every layer.
 
-**Where no face holds a part** (the carpal block: its seats are splayed and rolled round the
-arch and the thumb's bearing plate leans out from the stack, so on every face of its hull its centre of
-mass falls outside the contact or the contact is a corner; on its side it stood on one vertex,
-0.85 mm² at 0.2 mm) it goes on its largest stable contact: the largest first layer with the
-centre of mass over it, a seat's flat proximal face, 32.8 mm tall instead of 98. What that
-trades: the CMC 4 and 5 seats' arcs then climb through the layers (0.2 mm steps on a 9 mm
-radius), and the rest of the block hangs over the bed and prints on supports from the bed
-(the profile's ``support_material_buildplate_only``: none inside a bore). ``verify`` accepts
-such a part only if no face of its hull holds it on the plate's own mesh.
+**The carpal block lies on its wrist flat** (rimcad.skeleton.palm): its seats are splayed and
+rolled round the arch, so without the flat every face of its hull put its centre of mass
+outside the contact or the contact on a corner (on its side it stood on one vertex, 0.85 mm²
+at 0.2 mm). On the flat it stands 31 mm tall instead of 98; the CMC 4 and 5 seats' arcs and the
+bores across the block then climb through the layers (0.2 mm steps on a 9 mm radius), and what
+overhangs the flat prints on supports from the bed (the profile's
+``support_material_buildplate_only``: none inside a bore). Where no face holds a part the plan
+puts it on its largest stable contact, the largest first layer with the centre of mass over
+it, and ``verify`` fails it: every printed part is owed a face by the design.
 
 Each part is then turned about the vertical to the smallest footprint (5° steps) and the
 plates are filled shelf by shelf, tallest footprint first.
@@ -81,10 +81,6 @@ MIN_CONTACT_FRACTION = 0.25
 # nearly coplanar triangles); the largest this many are tried.
 HULL_MERGE_DEG = 1.0
 HULL_CANDIDATES = 24
-# A part said to lie on its largest stable contact must have within this share of the largest
-# the check finds on the plate's own mesh (the search's candidates there and on the STL differ
-# by the rounding of the plate's coordinates).
-STABLE_AREA_TOLERANCE = 0.02
 # Poses whose tilt differs by less than this keep the arcs equally well: the larger contact wins.
 TILT_TIE_DEG = 0.5
 _ZIP_DATE = (2026, 1, 1, 0, 0, 0)  # fixed, so a plate's bytes depend on its contents only
@@ -262,8 +258,9 @@ def _slender(pv: np.ndarray) -> bool:
 
 
 def poses(item: PrintItem, vertices: np.ndarray, faces: np.ndarray) -> list[Pose]:
-    """Every candidate pose: the rule's own (±z for a skeleton part, the pull down for a mold
-    piece), then each large face of the convex hull turned down."""
+    """Every candidate pose: the rule's own (±z for a skeleton part, the wrist flat down for the
+    carpal block, the pull down for a mold piece), then each large face of the convex hull
+    turned down."""
     down = np.array([0, 0, -1.0])
     axis = np.array([0, 0, 1.0]) if item.down is None else np.asarray(item.down, float)
     preferred = [axis, -axis] if item.down is None else [axis]
@@ -526,25 +523,14 @@ def verify(folder: Path, entry: dict, expected: list[str]) -> list[tuple[str, bo
 
 def _lying_row(plate: dict, objects: dict) -> tuple[str, bool, str]:
     """Each part as the plate's file holds it: on a face (first layer ≥ MIN_CONTACT_FRACTION of
-    its shadow, centre of mass over it); a part the manifest says no face holds must have none
-    (every hull face tried on the file's mesh) and lie on its largest stable contact."""
-    rules = {q["name"]: q.get("contact", {}).get("rule") for q in plate["parts"]}
-    bad, notes = [], []
+    its shadow, centre of mass over it). A part the plan could only put on its largest stable
+    contact fails here: the design owes every printed part a face to lie on."""
+    bad = []
     for name, (v, f) in objects.items():
         c = contact(v, f, centre_of_mass(v, f))
-        if c.on_a_face:
-            continue
-        if rules.get(name) == "largest stable contact" and c.com_margin_mm > 0:
-            others = poses(PrintItem(name, "", Path(), ""), v, f)
-            face = [p for p in others if p.contact.on_a_face]
-            best = max((p.contact.area_mm2 for p in others if p.contact.com_margin_mm > 0), default=0.0)
-            if not face and c.area_mm2 >= (1 - STABLE_AREA_TOLERANCE) * best:
-                notes.append(f"{name}: no face holds it, on its largest stable contact "
-                             f"{c.area_mm2:.0f} mm² ({c.fraction:.1%} of its shadow; supports under the rest)")
-                continue
-        bad.append(f"{name}: {c.area_mm2:.1f} mm² at {FIRST_LAYER_MM:g} mm = {c.fraction:.1%} of its "
-                   f"{c.footprint_mm2:.0f} mm² shadow, centre of mass {c.com_margin_mm:+.1f} mm inside the contact")
+        if not c.on_a_face:
+            bad.append(f"{name}: {c.area_mm2:.1f} mm² at {FIRST_LAYER_MM:g} mm = {c.fraction:.1%} of its "
+                       f"{c.footprint_mm2:.0f} mm² shadow, centre of mass {c.com_margin_mm:+.1f} mm inside the contact")
     detail = (f"first layer ≥ {MIN_CONTACT_FRACTION:.0%} of the shadow and the centre of mass over it, "
               f"{len(objects) - len(bad)} of {len(objects)} parts")
-    return (f"{plate['file']} parts lie on a face", not bad,
-            detail + "".join(f"; {n}" for n in notes) + "".join(f"; NOT {b}" for b in bad))
+    return f"{plate['file']} parts lie on a face", not bad, detail + "".join(f"; NOT {b}" for b in bad)

@@ -7,6 +7,7 @@ import hashlib
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -71,16 +72,18 @@ def test_plate_meshes_are_the_built_parts(built, plates):
 
 def test_orientation_rolling_arcs_near_xy_and_molds_on_their_pull(built, plates):
     """Skeleton parts lie on their tapered sides: the z axis (across the joints) within a few
-    degrees of the vertical, the bores along x flat to the same; the carpal, which no face
-    holds, on its largest stable contact; the mold pieces on their pull but the slender blade."""
+    degrees of the vertical, the bores along x flat to the same; the carpal on its wrist flat
+    (the hand's proximal direction straight down); the mold pieces on their pull but the
+    slender blade."""
     entry, _ = plates
     arts = {a["name"]: a for a in built.manifest["artifacts"]}
     for p in entry["plates"]:
         for q in p["parts"]:
             r = np.array(q["rotation"])
             a = arts[q["name"]]
-            if q["contact"]["rule"] == "largest stable contact":
-                assert q["name"] == "carpal"
+            assert q["contact"]["rule"] == "on a face", q["name"]
+            if q["name"] == "carpal":
+                assert r @ np.array([-1.0, 0, 0]) == pytest.approx([0, 0, -1], abs=1e-6)
             elif a["kind"] == "part":
                 assert abs(r[2] @ [0, 0, 1]) > np.cos(np.radians(3.5)), q["name"]
                 assert abs((r @ [1, 0, 0])[2]) < np.sin(np.radians(3.5)), q["name"]
@@ -90,8 +93,8 @@ def test_orientation_rolling_arcs_near_xy_and_molds_on_their_pull(built, plates)
 
 def test_every_part_lies_on_a_face_read_from_the_plates(built, plates):
     """From the 3MF meshes alone: each part's first layer covers MIN_CONTACT_FRACTION of its
-    shadow and its centre of mass falls inside it; the carpal's largest stable contact has its
-    centre of mass inside, and the check's rows say so."""
+    shadow and its centre of mass falls inside it (the carpal on its wrist flat too), and the
+    check's rows say so."""
     entry, read = plates
     rules = {q["name"]: q["contact"]["rule"] for p in entry["plates"] for q in p["parts"]}
     for objects in read.values():
@@ -99,10 +102,7 @@ def test_every_part_lies_on_a_face_read_from_the_plates(built, plates):
             com = centre_of_mass(v, f)
             assert com == pytest.approx(trimesh.Trimesh(v, f, process=False).center_mass, abs=1e-6)
             c = contact(v, f, com)
-            if rules[name] == "largest stable contact":
-                assert c.com_margin_mm > 1.0 and c.area_mm2 > 100, (name, c)
-            else:
-                assert c.fraction >= MIN_CONTACT_FRACTION and c.com_margin_mm > 0, (name, c)
+            assert c.fraction >= MIN_CONTACT_FRACTION and c.com_margin_mm > 0, (name, c)
     rows = [r for r in verify(built.out_dir, entry, list(rules)) if r[0].endswith("lie on a face")]
     assert len(rows) == 4 and all(ok for _, ok, _ in rows), rows
 
@@ -147,6 +147,31 @@ def test_a_carpal_stood_on_its_vertex_and_a_phalanx_on_its_exact_side_fail_the_c
     assert contact(v, carpal.faces, centre_of_mass(v, carpal.faces)).area_mm2 < 2.0  # its vertex
 
 
+def test_the_carpal_lies_on_its_wrist_flat_and_without_it_on_no_face(skeleton):
+    """The design's flat is what holds the block: cut 2.68 mm in (the thumb seat's crimp pockets
+    keep their wall), the plan puts it on a face; built without it (wrist_flat_mm 0, the block
+    as it was), no face of its hull holds it and the plan can only put it on its largest stable
+    contact, which the check fails."""
+    import dataclasses
+
+    from rimcad.cad.carpal import make_carpal
+    from rimcad.plates import PrintItem, orient
+    from rimcad.skeleton.palm import WRIST_DOWN
+
+    lowest = []
+    for carpal, rule in ((skeleton.carpal, "on a face"),
+                         (dataclasses.replace(skeleton.carpal, wrist_x_mm=-1e3), "largest stable contact")):
+        v, f = make_carpal(carpal).tessellate(0.05, 0.2)
+        v = np.array([tuple(p) for p in v])
+        lowest.append(v[:, 0].min())
+        rotation, pose = orient(PrintItem("carpal", "skeleton", Path(), "", WRIST_DOWN), v, np.array(f))
+        assert pose.rule == rule, (rule, pose.contact)
+        if rule == "on a face":
+            assert pose.contact.fraction >= MIN_CONTACT_FRACTION and pose.contact.com_margin_mm > 5.0
+            assert rotation @ np.array([-1.0, 0, 0]) == pytest.approx([0, 0, -1], abs=1e-6)
+    assert lowest[0] - lowest[1] == pytest.approx(2.68, abs=0.02)  # less than its 3 mm: the pockets' wall
+
+
 def _hashes(folder):
     return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
             for p in sorted(folder.rglob("*")) if p.is_file()}
@@ -164,8 +189,8 @@ def test_a_bed_too_small_for_a_part_is_bad_input_and_writes_nothing(build_copy, 
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     block = re.search(r"```text\n\$ rimcad build my_hand.yaml\n(rimcad: error: my_hand.yaml: key 'print.bed_mm'.*?)```",
                       readme, flags=re.S).group(1)
-    # The carpal block (98 mm long as it lies on its largest stable contact) cannot lie on a
-    # 70 mm bed less its margins.
+    # The carpal block (98 mm long as it stands on its wrist flat) cannot lie on a 70 mm bed
+    # less its margins.
     assert proc.stderr.strip() == " ".join(line.strip() for line in block.strip().splitlines())
     assert _hashes(root) == before
 

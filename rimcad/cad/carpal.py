@@ -1,5 +1,6 @@
 """The carpal block: every ray's seat placed by its frame, merged, then every seat's features
-cut (after the merge, so no seat's body fills a neighbour's channel)."""
+cut (after the merge, so no seat's body fills a neighbour's channel), then its wrist end cut
+flat at the skeleton's ``wrist_x_mm``."""
 
 from __future__ import annotations
 
@@ -28,4 +29,8 @@ def make_carpal(carpal: CarpalGeometry) -> cq.Shape:
     for finger, _, seat in carpal.seats:
         for tool in cutters(seat):
             solid = solid.cut(_placed(tool, frames[finger]))
-    return solid
+    bb = solid.BoundingBox()
+    reach = 2 * max(bb.xlen, bb.ylen, bb.zlen)
+    proximal = cq.Solid.makeBox(reach, 2 * reach, 2 * reach,
+                                cq.Vector(carpal.wrist_x_mm - reach, bb.center.y - reach, bb.center.z - reach))
+    return solid.cut(proximal).clean()

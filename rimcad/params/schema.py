@@ -147,6 +147,7 @@ class PalmSpec:
     mount_screw_diameter_mm: float  # clearance hole of the screws holding a fixed metacarpal
     mount_pilot_diameter_mm: float  # pilot hole the screw cuts its thread in, in the metacarpal
     mount_screw_depth_mm: float  # pilot depth into the metacarpal
+    wrist_flat_mm: float  # the block's wrist end cut flat up to this far distal of its most proximal corner
 
 
 @dataclass(frozen=True)

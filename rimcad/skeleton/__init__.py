@@ -147,7 +147,8 @@ def build_skeleton(spec: HandSpec, walls: bool = True) -> Skeleton:
                 check_part(spec, part)
         check_part(spec, thumb.guide)
     carpal = build_carpal([(name, f.seat_frame, f.seat) for name, f in fingers.items()]
-                          + [("thumb", thumb.seat_frame, thumb.seat), ("thenar", thumb.guide_frame, thumb.guide)])
+                          + [("thumb", thumb.seat_frame, thumb.seat), ("thenar", thumb.guide_frame, thumb.guide)],
+                          spec.palm.wrist_flat_mm, spec.min_wall_mm)
     if walls:
         check_seats_apart(spec, carpal)
     skeleton = Skeleton(spec, fingers, thumb, carpal)

@@ -74,5 +74,6 @@ def mirror_skeleton(skeleton):
                                 # the mirror of turning one way is turning the other
                                 rotation_stop_deg=t.rotation_stop_deg[::-1])
     carpal = build_carpal([(name, f.seat_frame, f.seat) for name, f in fingers.items()]
-                          + [("thumb", thumb.seat_frame, thumb.seat), ("thenar", thumb.guide_frame, thumb.guide)])
+                          + [("thumb", thumb.seat_frame, thumb.seat), ("thenar", thumb.guide_frame, thumb.guide)],
+                          skeleton.spec.palm.wrist_flat_mm, skeleton.spec.min_wall_mm)
     return dataclasses.replace(skeleton, fingers=fingers, thumb=thumb, carpal=carpal)
