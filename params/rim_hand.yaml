@@ -136,8 +136,8 @@ palm:
   # long axis, this far distal of the seats' most proximal wrist-face corner, or less where a
   # seat's closed feature would keep less than print.min_wall_mm (here the thumb seat's crimp
   # pockets hold it to 2.68 mm); the channels and screw holes that leave the wrist faces leave
-  # the flat instead. On it the first layer covers about a quarter of the block's shadow and
-  # more (rimcad.plates' rule).
+  # the flat instead. On it the first layer covers about a quarter of the block's shadow
+  # (rimcad.plates' rule asks a fifth).
   wrist_flat_mm: 3.0
 
 nitinol:

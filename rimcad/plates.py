@@ -71,12 +71,14 @@ MAX_SLENDERNESS = 5.0
 FIRST_LAYER_MM = 0.2
 # Design choice: a part lies on a face when its first layer covers at least this share of its
 # shadow (the convex hull of its projection) and its centre of mass falls inside that layer's
-# convex hull. A quarter: what the first layer does not cover is printed over air later and
-# must climb out from it at the walls' overhang or be supported; the parts that lie on a face
-# here keep 0.68-1.0 (a phalanx or metacarpal on its tapered side 0.68-0.98, a shell on its back 0.99), a part
-# resting on an edge keeps a few hundredths (an edge 0.4 mm wide at 0.2 mm up), on a vertex less
-# (the carpal stood on one, 0.0008).
-MIN_CONTACT_FRACTION = 0.25
+# convex hull. What the first layer does not cover is printed over air later and must climb out
+# from it at the walls' overhang or be supported. The bar sits in the wide gap between faces and
+# edges: a phalanx or metacarpal on its tapered side keeps 0.68-0.98, a shell on its back 0.99,
+# the carpal block on its wrist flat 0.24-0.28 (as much as the flat can be cut before the thumb
+# seat's crimp pockets; a fifth, not the quarter it was, so that a 188 mm hand's 0.24 counts),
+# a part resting on an edge a few hundredths (an edge 0.4 mm wide at 0.2 mm up), on a vertex
+# less (the carpal stood on one, 0.0008).
+MIN_CONTACT_FRACTION = 0.2
 # The hull's faces within this angle are one candidate face (a tessellated taper is many
 # nearly coplanar triangles); the largest this many are tried.
 HULL_MERGE_DEG = 1.0
