@@ -18,6 +18,15 @@ horizontal, along the layers: their section is a circle across the layers, whose
 (a 0.7 mm bore sags a little at its crown, cleared with a drill of the bore's size), but
 their straightness and length, which the wire slides along, are the accurate XY moves.
 
+**Orientation, mold pieces: their pull into the bed.** A piece leaves the silicone along its
+pull, so its back faces that way: a shell lies on its flat back, its cavity and parting face up
+(the parting face, the top layer, comes out flat and seals); a core stands on its collar. A
+piece that would stand more than ``MAX_SLENDERNESS`` times as tall as its footprint is narrow
+(the palm's pocket core, a 4 mm blade) lies on a hull face instead.
+
+**Orientation, the carpal block: its wrist flat into the bed** (``rimcad.skeleton.palm``'s
+``WRIST_DOWN``, below).
+
 **Every part lies on a face.** Its first layer (the section ``FIRST_LAYER_MM`` above the bed)
 covers at least ``MIN_CONTACT_FRACTION`` of its shadow and its centre of mass (of the solid,
 from the mesh) falls inside that layer's convex hull: it neither stands on an edge nor leans
@@ -55,6 +64,7 @@ from pathlib import Path
 import numpy as np
 
 from rimcad.errors import InputError
+from rimcad.slicer import profile_value
 from rimcad.skeleton.frames import rot_z
 
 PLATES_DIR = "plates"
@@ -68,7 +78,7 @@ SPIN_STEP_DEG = 5.0
 MAX_SLENDERNESS = 5.0
 # The profile's first layer (rimcad/data/prusaslicer_pla.ini, first_layer_height): the
 # section there is what the first layer prints on the bed.
-FIRST_LAYER_MM = 0.2
+FIRST_LAYER_MM = profile_value("first_layer_height")
 # Design choice: a part lies on a face when its first layer covers at least this share of its
 # shadow (the convex hull of its projection) and its centre of mass falls inside that layer's
 # convex hull. What the first layer does not cover is printed over air later and must climb out
@@ -384,9 +394,10 @@ def threemf_bytes(title: str, placed: list[Placed]) -> bytes:
 
 
 def plates_key(items: list[PrintItem], bed_mm: tuple[float, float], code: str) -> str:
-    """What the plates depend on: every mesh, how it must lie, the bed, and this code."""
+    """What the plates depend on: every mesh, how it must lie, the bed, the profile's first
+    layer (what a contact is measured at), and this code."""
     h = hashlib.sha256()
-    h.update(repr((list(bed_mm), code)).encode())
+    h.update(repr((list(bed_mm), code, FIRST_LAYER_MM)).encode())
     for i in items:
         h.update(repr((i.name, i.group, i.sha256, i.down)).encode())
     return h.hexdigest()

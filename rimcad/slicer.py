@@ -79,6 +79,15 @@ def profile_bytes() -> bytes:
     return resources.files("rimcad.data").joinpath(PROFILE).read_bytes()
 
 
+def profile_value(key: str) -> float:
+    """One numeric setting of the shipped profile (``key = value``), so that what the build
+    measures against it (the first layer's height) is the profile's own number."""
+    match = re.search(rf"^{re.escape(key)}\s*=\s*([\d.]+)\s*$", profile_bytes().decode("utf-8"), re.M)
+    if match is None:
+        raise KeyError(f"{PROFILE} sets no {key}")
+    return float(match.group(1))
+
+
 def version(path: str) -> str:
     """The slicer's own name and version (its --help's first line, e.g. PrusaSlicer-2.5.0+UNKNOWN)."""
     out = subprocess.run([path, "--help"], capture_output=True, text=True, timeout=60).stdout

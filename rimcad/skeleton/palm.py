@@ -50,11 +50,11 @@ def build_carpal(seats: list[tuple[str, np.ndarray, PartGeometry]], wrist_flat_m
                  min_wall_mm: float) -> CarpalGeometry:
     """One block from every ray's seat: (ray, seat frame in the hand frame, seat), its wrist
     end cut flat ``wrist_flat_mm`` distal of the most proximal corner of the seats' wrist faces
-    (each a rectangle of the seat's width and height at x = 0; its outline lies within it), or
+    (each a flat rectangle of the seat's width and height at x = 0; its outline lies within it), or
     less, so that every feature not open at both ends keeps ``min_wall_mm`` from the flat."""
     corners = [apply(np.asarray(frame), [(0.0, y * seat.half_height(0.0), z * seat.half_width(0.0))
                                          for y in (-1, 1) for z in (-1, 1)])
-               for _, frame, seat in seats if seat.proximal_end is None]
+               for _, frame, seat in seats]
     wrist_x = float(np.min(np.concatenate(corners)[:, 0])) + wrist_flat_mm
     for _, frame, seat in seats:
         for f in seat.features:
