@@ -72,20 +72,7 @@ def test_the_extremes_are_the_sizes_asked_for(extreme):
 
 
 def test_rimcad_check_passes(report):
-    from test_sizing_property import known_sliver
-
-    assert all(known_sliver(f) for f in report.failures), [f"{f.artifact}: {f.check}: {f.detail}" for f in report.failures]
-
-
-@pytest.mark.xfail(strict=True, reason="known defect: the palm's cover on sized hands keeps facets of 1.2-1.4 µm, "
-                                       "under the 2 µm sliver bar, that the STL writer cannot remove within its "
-                                       "swept-volume bound (admesh finds nothing to fix on them)")
-def test_the_palm_molds_of_sized_hands_have_no_sliver_facets(extreme, report):
-    name, _ = extreme
-    if name != "smallest_left":
-        pytest.xfail("measured on the smallest hand")
-    slivers = [f for f in report.findings if f.check == "no sliver facets" and not f.ok]
-    assert not slivers, [f"{f.artifact}: {f.detail}" for f in slivers]
+    assert not report.failures, [f"{f.artifact}: {f.check}: {f.detail}" for f in report.failures]
 
 
 def test_every_part_skin_and_mold_piece_is_a_sound_mesh(extreme, report):

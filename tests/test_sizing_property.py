@@ -138,17 +138,16 @@ def layout_findings(skeleton) -> list[Finding]:
     return out
 
 
-def known_sliver(f: Finding) -> bool:
-    """A known defect, left out here and tracked by tests/test_scale_sweep.py's strict xfail:
-    on sized hands the palm skin and its mold pieces keep facets under the 2 µm bar (1.2-1.9 µm
-    high, a few mm long, strips of nearly collinear points) that the STL writer's sliver removal
-    cannot take out within its swept-volume bound. admesh finds nothing to fix on them; the
-    default hand's have none."""
-    return f.check == "no sliver facets" and f.artifact.startswith("palm_skin")
+# A known defect: these hands' palm molds keep a facet under the 2 µm sliver bar (1.6-2.0 µm)
+# that the STL writer cannot take out. Two are where a bolt hole's circle passes an edge of the
+# parting surface's run-out nearly tangent (the flat face left between them is a crescent a few
+# µm wide, on the dorsal piece and the cover alike); one is a cap whose flip would duplicate an
+# edge (its apex and the neighbour's are 0.07 mm apart). admesh finds nothing to fix on them.
+KNOWN_SLIVERS = {(169.5, "narrow", 0.824, "left"), (169.5, "narrow", 0.973, "right"), (287.7, "broad", 0.579, "right")}
 
 
 def failed(findings: list[Finding]) -> list[str]:
-    return [f"{f.artifact}: {f.check}: {f.detail}" for f in findings if not f.ok and not known_sliver(f)]
+    return [f"{f.artifact}: {f.check}: {f.detail}" for f in findings if not f.ok]
 
 
 @pytest.fixture(scope="module")
@@ -167,12 +166,19 @@ def test_the_draws_cover_the_documented_range():
     assert BROADEST < BROADEST_MM
 
 
-def _group(length: float):
+def _marks(draw: tuple) -> list:
     # A length's hands share its gap floors (a clearance search): one worker makes them all.
-    return pytest.mark.xdist_group(f"sizing_L{length:g}")
+    marks = [pytest.mark.xdist_group(f"sizing_L{draw[0]:g}")]
+    if draw in KNOWN_SLIVERS:
+        marks.append(pytest.mark.xfail(strict=True, reason="known defect: a palm mold's facet under the sliver bar"))
+    return marks
 
 
-@pytest.mark.parametrize("length, span, t, side", [pytest.param(*d, marks=_group(d[0])) for d in DRAWS],
+def test_the_known_slivers_are_among_the_draws():
+    assert KNOWN_SLIVERS <= set(DRAWS)
+
+
+@pytest.mark.parametrize("length, span, t, side", [pytest.param(*d, marks=_marks(d)) for d in DRAWS],
                          ids=[f"L{d[0]:g}-{d[1]}{d[2]:g}-{d[3]}" for d in DRAWS])
 def test_every_drawn_hand_the_sizing_accepts_is_valid(base, length, span, t, side):
     """Accepted, the hand passes every check here; refused, only for its mold's size on the

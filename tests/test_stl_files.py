@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from conftest import ROOT
 from outside import need
 from rimcad.mesh.validity import check_mesh, load_stl
 from rimcad.mesh.weld import SLIVER_HEIGHT_MM, facet_heights, remove_slivers, stl_bytes
@@ -117,3 +118,63 @@ def test_removing_slivers_keeps_a_mesh_closed_and_in_place():
         assert out.is_watertight and out.is_winding_consistent and out.body_count == 1
         assert _farthest_from(out, damaged[0]) < SLIVER_HEIGHT_MM
         assert abs(out.volume - box.volume) < 1e-5 * box.volume
+
+
+def _fanned_block(n: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """A closed block whose flat top meets a corrugated side along a nearly straight run of
+    points (bowed 0.9 µm over 12 mm, as where a plane cuts a finely divided grid), the top
+    fanned from one end of the run: every facet along it a sliver (0.03-0.3 µm high)."""
+    x = np.arange(n + 1, dtype=float)
+    run = np.column_stack([x, -1e-4 * x * (n - x) / 4, np.zeros_like(x)])  # the top's front edge
+    foot = np.column_stack([x, -0.3 * (x % 2), np.full_like(x, -5.0)])  # the side's corrugated foot
+    back = np.array([[n, 5.0, 0.0], [0.0, 5.0, 0.0], [n, 5.0, -5.0], [0.0, 5.0, -5.0]])
+    v = np.vstack([run, foot, back])
+    top_r, top_l, bot_r, bot_l = range(2 * (n + 1), 2 * (n + 1) + 4)
+    B = n + 1  # the foot's first index
+    faces = [(0, i, i + 1) for i in range(1, n)] + [(0, n, top_r), (0, top_r, top_l)]  # the top, fanned
+    faces += [(bot_l, B + i + 1, B + i) for i in range(n)] + [(bot_l, bot_r, B + n)]  # the bottom
+    for i in range(n):  # the corrugated side
+        faces += [(i, B + i, B + i + 1), (i, B + i + 1, i + 1)]
+    faces += [(n, B + n, bot_r), (n, bot_r, top_r)]  # right end
+    faces += [(top_r, bot_r, bot_l), (top_r, bot_l, top_l)]  # back
+    faces += [(top_l, bot_l, B), (top_l, B, 0)]  # left end
+    return v, np.array(faces)
+
+
+def test_a_flat_face_fanned_along_a_nearly_straight_edge_is_triangulated_anew():
+    """Re-triangulated Delaunay (the writer's first step), the fanned top has every facet above
+    the bar, and not a vertex has moved: the block is the same solid to the last bit."""
+    from rimcad.mesh.weld import _delaunay_flat
+
+    v, f = _fanned_block()
+    block = trimesh.Trimesh(v, f, process=False)
+    assert block.is_watertight and block.is_winding_consistent and block.volume > 0
+    low = np.flatnonzero(facet_heights(v, f) < SLIVER_HEIGHT_MM)
+    assert len(low) >= 5
+
+    out = trimesh.Trimesh(v, _delaunay_flat(v, f, low), process=False)
+    assert facet_heights(out.vertices, out.faces).min() >= SLIVER_HEIGHT_MM
+    assert out.is_watertight and out.is_winding_consistent
+    assert out.volume == pytest.approx(block.volume, rel=1e-12)
+
+
+def test_the_small_left_hands_palm_cover_keeps_a_sliver_without_the_flat_faces_step(monkeypatch):
+    """The defect put back: params/small_left_hand.yaml's palm cover, written by the moves alone
+    (as before the flat faces were triangulated anew), keeps a facet under the bar (1.6 µm,
+    where its blade's roof meets the pad's rim); with the step it has none."""
+    import rimcad.mesh.weld as weld
+    from rimcad.molds.artifact import make_cast
+    from rimcad.molds.plan import geometries
+    from rimcad.params import load_hand
+    from rimcad.skeleton import build_skeleton
+
+    spec = load_hand(ROOT / "params" / "small_left_hand.yaml")
+    palm = next(g for g in geometries(build_skeleton(spec, walls=False)) if g.kind == "palm")
+    _, pieces = make_cast(palm, spec.skin.mold)
+    m = next(p for p in pieces if p.role == "palmar").solid.to_mesh()
+    v = np.asarray(m.vert_properties, dtype=np.float32).astype(float)[:, :3]
+    f = np.asarray(m.tri_verts, dtype=np.int64)
+
+    assert facet_heights(*remove_slivers(v, f)).min() >= SLIVER_HEIGHT_MM
+    monkeypatch.setattr(weld, "_delaunay_flat", lambda v, f, low: f)
+    assert facet_heights(*remove_slivers(v, f)).min() < SLIVER_HEIGHT_MM

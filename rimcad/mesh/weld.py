@@ -11,10 +11,17 @@ from the vertices an STL stores in single precision; on a facet that low the rou
 normal, and admesh "fixes" it. :func:`remove_slivers` takes them out by local moves that keep
 the mesh closed and its surface within :data:`SLIVER_HEIGHT_MM` of where it was; the STL's
 normals are then computed from the single-precision vertices it stores (:func:`stl_bytes`).
+
+Most slivers of a boolean lie on a flat face whose edge is the nearly straight line where it
+meets another surface (a plane cut through a finely divided grid): the triangulator spans three
+consecutive points of that line with one facet. Those are taken out first by re-triangulating
+the flat face they lie on, Delaunay by edge flips (:func:`_delaunay_flat`): no vertex moves, so
+the surface stays where it was, to the last bit.
 """
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 
 import numpy as np
@@ -34,6 +41,14 @@ SLIVER_HEIGHT_MM = 0.002
 # tilts a large facet of such a face by a micrometre would use it up, this bound keeps each move
 # to a tenth of it.
 SWEPT_MM3 = 1e-3
+
+# Two facets lie on one flat face when each vertex of the pair lies within this of the plane of
+# the better-shaped one: far above float32's rounding (4e-6 mm at 50 mm), far below the bar.
+# (A sliver's own plane is not trusted: rounding turns the normal of a facet 1 µm high.)
+FLAT_MM = 1e-4
+# Angles facing an edge summing to within this of π are a tie, and the edge stays: the flip
+# back would face the same sum, and rounding could flip it to and fro.
+TIE_RAD = 1e-9
 
 
 def weld(vertices: np.ndarray, faces: np.ndarray, tolerance: float = WELD_TOLERANCE_MM):
@@ -89,7 +104,8 @@ def remove_slivers(vertices: np.ndarray, faces: np.ndarray, min_height_mm: float
     """A closed, consistently wound mesh with no facet lower than ``min_height_mm``, where local
     moves can reach it (a facet still too low is left for the validity check to report).
 
-    A sliver's longest edge is flipped with the neighbour across it when that raises the lower
+    First the flat faces that hold slivers are triangulated anew (:func:`_delaunay_flat`, no
+    vertex moves). Then, for what is left, a sliver's longest edge is flipped with the neighbour across it when that raises the lower
     of the pair (a cap: one vertex almost on the opposite edge); otherwise one of its edges,
     shortest first, collapses into one end when the vertex that goes lies within the bar of
     the surface that replaces it (a needle, or a point of a finely divided curve that the mesh
@@ -99,6 +115,9 @@ def remove_slivers(vertices: np.ndarray, faces: np.ndarray, min_height_mm: float
     """
     v = np.asarray(vertices, dtype=float).copy()
     f = np.asarray(faces, dtype=np.int64).copy()
+    low = np.flatnonzero(facet_heights(v, f) < min_height_mm)
+    if len(low):
+        f = _delaunay_flat(v, f, low)
     for _ in range(max_passes):
         h = facet_heights(v, f)
         low = np.flatnonzero(h < min_height_mm)
@@ -108,6 +127,110 @@ def remove_slivers(vertices: np.ndarray, faces: np.ndarray, min_height_mm: float
         if not changed:
             break
     return _compact(v, f)
+
+
+def _half_edges(f: np.ndarray) -> dict[tuple[int, int], int]:
+    half = {}
+    for i, (a, b, c) in enumerate(f.tolist()):
+        half[(a, b)], half[(b, c)], half[(c, a)] = i, i, i
+    return half
+
+
+def _sub(x, y):
+    return (x[0] - y[0], x[1] - y[1], x[2] - y[2])
+
+
+def _cross(x, y):
+    return (x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0])
+
+
+def _dot(x, y) -> float:
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
+def _shape(pts, a, b, c):
+    """(unit normal, height) of the facet (a, b, c): plain floats, as the flips ask it of one
+    facet at a time."""
+    ab, bc, ca = _sub(pts[b], pts[a]), _sub(pts[c], pts[b]), _sub(pts[a], pts[c])
+    n = _cross(ab, _sub(pts[c], pts[a]))
+    area2 = math.sqrt(_dot(n, n))
+    longest = math.sqrt(max(_dot(ab, ab), _dot(bc, bc), _dot(ca, ca)))
+    unit = (n[0] / area2, n[1] / area2, n[2] / area2) if area2 > 0 else (0.0, 0.0, 0.0)
+    return unit, (area2 / longest if longest > 0 else 0.0)
+
+
+def _angle(pts, o, a, b) -> float:
+    x, y = _sub(pts[a], pts[o]), _sub(pts[b], pts[o])
+    n = _cross(x, y)
+    return math.atan2(math.sqrt(_dot(n, n)), _dot(x, y))
+
+
+def _delaunay_flat(v: np.ndarray, f: np.ndarray, low: np.ndarray) -> np.ndarray:
+    """The flat faces that hold the facets ``low``, each re-triangulated Delaunay by Lawson's
+    edge flips (an edge between two facets of one flat face flips while the angles facing it
+    sum to more than π), the face's outline kept. A flat face is what the facets reach across
+    edges to facets flat with them (each vertex of the pair within :data:`FLAT_MM` of the
+    plane of the better-shaped facet; a sliver's own plane is not trusted, rounding turns the
+    normal of a facet 1 µm high). Lawson's flips, from every edge of the face, end at its
+    constrained Delaunay triangulation, which of all triangulations of its points has the
+    largest least angle: it spans a nearly straight run of outline points only where no other
+    point of the face sees them."""
+    pts = [tuple(p) for p in v.tolist()]
+    tris = f.tolist()
+    shape = {}
+
+    def shaped(i):
+        if i not in shape:
+            shape[i] = _shape(pts, *tris[i])
+        return shape[i]
+
+    def flat(i, j, a, p, c) -> bool:
+        (ni, hi), (nj, hj) = shaped(i), shaped(j)
+        if _dot(ni, nj) <= 0:
+            return False
+        off = _dot(_sub(pts[c], pts[a]), ni) if hi >= hj else _dot(_sub(pts[p], pts[a]), nj)
+        return abs(off) <= FLAT_MM
+
+    def other(i, a, b) -> int:
+        return next(x for x in tris[i] if x != a and x != b)
+
+    half = _half_edges(f)
+    face = set(int(i) for i in low)
+    grow = list(face)
+    while grow:
+        i = grow.pop()
+        for k in range(3):
+            a, b = tris[i][k], tris[i][(k + 1) % 3]
+            j = half.get((b, a))
+            if j is not None and j not in face and flat(i, j, a, other(i, a, b), other(j, a, b)):
+                face.add(j)
+                grow.append(j)
+    edges = [(t[k], t[(k + 1) % 3]) for t in (tris[i] for i in sorted(face)) for k in range(3)]
+    budget = 50 * len(face)  # Lawson ends after a finite number of flips; this bounds rounding's ties
+    while edges and budget:
+        a, b = edges.pop()
+        i, j = half.get((a, b)), half.get((b, a))
+        if i is None or j is None or i not in face or j not in face:
+            continue
+        p, c = other(i, a, b), other(j, a, b)
+        if p == c or (p, c) in half or (c, p) in half or not flat(i, j, a, p, c):
+            continue
+        if _angle(pts, p, a, b) + _angle(pts, c, b, a) <= math.pi + TIE_RAD:
+            continue
+        ni, nj = shaped(i)[0], shaped(j)[0]
+        up = (ni[0] + nj[0], ni[1] + nj[1], ni[2] + nj[2])
+        new = [[p, a, c], [p, c, b]]
+        if any(_dot(_cross(_sub(pts[t[1]], pts[t[0]]), _sub(pts[t[2]], pts[t[0]])), up) <= 0 for t in new):
+            continue  # the pair's outline is not convex there
+        del half[(a, b)], half[(b, a)]
+        for t, tri in zip((i, j), new):
+            tris[t] = tri
+            shape.pop(t, None)
+            x, y, z = tri
+            half[(x, y)], half[(y, z)], half[(z, x)] = t, t, t
+        edges += [(a, c), (c, b), (b, p), (p, a)]
+        budget -= 1
+    return np.array(tris, dtype=np.int64).reshape(-1, 3)
 
 
 def _one_pass(v: np.ndarray, f: np.ndarray, h: np.ndarray, order: np.ndarray, min_height_mm: float):
