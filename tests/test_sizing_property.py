@@ -138,14 +138,6 @@ def layout_findings(skeleton) -> list[Finding]:
     return out
 
 
-# A known defect: these hands' palm molds keep a facet under the 2 µm sliver bar (1.6-2.0 µm)
-# that the STL writer cannot take out. Two are where a bolt hole's circle passes an edge of the
-# parting surface's run-out nearly tangent (the flat face left between them is a crescent a few
-# µm wide, on the dorsal piece and the cover alike); one is a cap whose flip would duplicate an
-# edge (its apex and the neighbour's are 0.07 mm apart). admesh finds nothing to fix on them.
-KNOWN_SLIVERS = {(169.5, "narrow", 0.824, "left"), (169.5, "narrow", 0.973, "right"), (287.7, "broad", 0.579, "right")}
-
-
 def failed(findings: list[Finding]) -> list[str]:
     return [f"{f.artifact}: {f.check}: {f.detail}" for f in findings if not f.ok]
 
@@ -166,19 +158,12 @@ def test_the_draws_cover_the_documented_range():
     assert BROADEST < BROADEST_MM
 
 
-def _marks(draw: tuple) -> list:
+def _group(length: float):
     # A length's hands share its gap floors (a clearance search): one worker makes them all.
-    marks = [pytest.mark.xdist_group(f"sizing_L{draw[0]:g}")]
-    if draw in KNOWN_SLIVERS:
-        marks.append(pytest.mark.xfail(strict=True, reason="known defect: a palm mold's facet under the sliver bar"))
-    return marks
+    return pytest.mark.xdist_group(f"sizing_L{length:g}")
 
 
-def test_the_known_slivers_are_among_the_draws():
-    assert KNOWN_SLIVERS <= set(DRAWS)
-
-
-@pytest.mark.parametrize("length, span, t, side", [pytest.param(*d, marks=_marks(d)) for d in DRAWS],
+@pytest.mark.parametrize("length, span, t, side", [pytest.param(*d, marks=_group(d[0])) for d in DRAWS],
                          ids=[f"L{d[0]:g}-{d[1]}{d[2]:g}-{d[3]}" for d in DRAWS])
 def test_every_drawn_hand_the_sizing_accepts_is_valid(base, length, span, t, side):
     """Accepted, the hand passes every check here; refused, only for its mold's size on the
@@ -255,3 +240,21 @@ def test_a_face_on_a_long_thin_triangle_counts_as_cast_and_one_beside_it_does_no
     points = np.array([(0.3, 0.002, 0.0), (0.3, 0.002, 10 * SURFACE_MM)])
     facing = np.array([(0.0, 0.0, -1.0)] * 2)
     assert on_surface(points, facing, vertices, faces).tolist() == [True, False]
+
+
+@pytest.mark.xdist_group("sizing_L287.7")
+def test_the_palm_channels_placed_as_before_leave_sliver_facets(base, monkeypatch):
+    """The check can fail: with each channel at its first place (a bolt at its corner, a feeder
+    just off its high point's vertex) and a feeder's start read from the grid's vertices alone,
+    a 287.7 × 128.4 mm right hand's palm mold keeps a facet under the 2 µm bar where its bolt hole
+    meets the run-out; placed as the build places them, it has none."""
+    from rimcad.molds import palm_mold
+
+    draw = (287.7, "broad", 0.579, "right")
+    assert draw in DRAWS
+    skeleton = build_skeleton(scale.validated(base, drawn_factors(base, *draw[:3]), "before", draw[3]), walls=False)
+    assert not failed(layout_findings(skeleton))
+    monkeypatch.setattr(palm_mold, "_clear_site", lambda edges, candidates, radius, clear_mm: candidates[0])
+    monkeypatch.setattr(palm_mold, "_lowest_outer", lambda pad, at, d, near_min: near_min)
+    bad = failed(layout_findings(skeleton))
+    assert bad and all("no sliver facets" in b and b.startswith("palm_skin_mold_") for b in bad), bad

@@ -13,6 +13,7 @@ import numpy as np
 from rimcad.molds.layout import Feeder
 from rimcad.molds.palm import PalmGeometry
 from rimcad.molds.pieces import (
+    CIRCLE_SEGMENTS,
     FEEDER_OVERLAP_MM,
     Piece,
     box,
@@ -27,6 +28,25 @@ from rimcad.params.schema import MoldSpec
 PARTING_RINGS = 4
 OFF_VERTEX_MM = 0.37
 MAX_FEEDERS = 6
+# A channel through a faceted surface (a bolt through the parting surface's run-out, whose flat
+# facets are long wedges between two rays; a sprue or vent through the pad's outer face): where
+# an edge of the facets grazes the channel's circle, or passes just outside it, the flat face
+# left between the two is a crescent that only facets a micrometre high can fill (the STL's
+# sliver bar is 2 µm). So each channel sits where every such edge crosses its circle at
+# GRAZE_DEG or more (its 48-gon's sides turn 3.75° either side of the circle: a side is crossed
+# at 16° or more) or passes a clearance off it, and every vertex of the facets keeps that
+# clearance off the circle: BOLT_CLEAR_MM on the run-out, whose wedges reach 8 mm and more from
+# the hole (at 10° and 0.05 mm a 287.7 mm hand's bolt kept a 1.96 µm facet), FEEDER_CLEAR_MM
+# on the pad's grid, whose rings can be 0.8 mm apart (no place near a high point keeps 0.5 mm
+# there). A bolt moves along its flange, a feeder round its high point (which stays inside it),
+# in SITE_STEP_MM steps up to SITE_SHIFT_MM, to find one. Over the sizing property test's 49
+# hands (tests/test_sizing_property.py), 5 of 1176 skin and mold files kept a facet of 1.5-2.0
+# µm without this; none do with it.
+GRAZE_DEG = 20.0
+BOLT_CLEAR_MM = 0.5
+FEEDER_CLEAR_MM = 0.1
+PEAK_INSIDE_MM = 0.25
+SITE_STEP_MM, SITE_SHIFT_MM = 0.25, 3.0
 
 
 def _disk_faces(first: int, rays: int, rings: int, down: bool) -> list[tuple[int, int, int]]:
@@ -116,6 +136,13 @@ def seal_volume(geom: PalmGeometry) -> float:
     return (pocket_solid(geom) ^ pad(geom)).volume() - pocket_volume(geom)
 
 
+def _runout_rows(geom: PalmGeometry, reach: float) -> list[np.ndarray]:
+    """(x, z) of the run-out's rings, from the outline out: (rays, 2) each."""
+    u, r = np.asarray(geom.directions), np.asarray(geom.radius)
+    return [geom.points(1.0)] + [np.asarray(geom.centre) + u * (r + reach * i / PARTING_RINGS)[:, None]
+                                 for i in range(1, PARTING_RINGS + 1)]
+
+
 def _parting(geom: PalmGeometry, reach: float, floor: float):
     """The solid under the parting surface: the inner face, run out flat along each ray past the
     outline by ``reach``, down to ``floor``."""
@@ -124,8 +151,7 @@ def _parting(geom: PalmGeometry, reach: float, floor: float):
     u, r = np.asarray(geom.directions), np.asarray(geom.radius)
     rows = [np.column_stack([geom.points(k / geom.rings)[:, 0], inner[k], geom.points(k / geom.rings)[:, 1]])
             for k in range(geom.rings + 1)]
-    for i in range(1, PARTING_RINGS + 1):
-        xz = np.asarray(geom.centre) + u * (r + reach * i / PARTING_RINGS)[:, None]
+    for xz in _runout_rows(geom, reach)[1:]:
         rows.append(np.column_stack([xz[:, 0], inner[-1], xz[:, 1]]))
     top = np.vstack([rows[0][:1], *rows[1:]])
     bottom = top.copy()
@@ -154,7 +180,10 @@ def palm_cast(geom: PalmGeometry, m: MoldSpec):
     # surface there (which is flat along each ray beyond the outline).
     line = w + hole / 2
     bx, bz = (blo[0] + line, bhi[0] - line), (blo[2] + line, bhi[2] - line)
-    bolts = union([rod((x, y_floor - 1, z), (x, y_top + 1, z), m.bolt_diameter_mm) for x in bx for z in bz])
+    edges = _grid_edges(_runout_rows(geom, reach))
+    sites = [_clear_site(edges, _along_flanges(x, z, 1.0 if x == bx[0] else -1.0, 1.0 if z == bz[0] else -1.0),
+                         m.bolt_diameter_mm / 2, BOLT_CLEAR_MM) for x in bx for z in bz]
+    bolts = union([rod((x, y_floor - 1, z), (x, y_top + 1, z), m.bolt_diameter_mm) for x, z in sites])
     key_at = [((bx[0] + bx[1]) / 2, bz[0]), ((bx[0] + bx[1]) / 2, bz[1]), (bx[0], (bz[0] + bz[1]) / 2)]
     keys, sockets = [], []
     for x, z in key_at:
@@ -162,7 +191,7 @@ def palm_cast(geom: PalmGeometry, m: MoldSpec):
         keys.append(rod((x, y + 1.0, z), (x, y - m.key_height_mm, z), m.key_diameter_mm, m.key_diameter_mm / 2))
         sockets.append(rod((x, y + 1.0, z), (x, y - m.key_height_mm - m.key_clearance_mm, z),
                            m.key_diameter_mm + 2 * m.key_clearance_mm, m.key_diameter_mm / 2 + m.key_clearance_mm))
-    feeders = [Feeder(kind, (x, y0, z), (x, y_top + 1.0, z), d) for kind, x, y0, z, d in _high_points(geom, m)]
+    feeders = [Feeder(kind, (x, y0, z), (x, y_top + 1.0, z), d) for kind, x, y0, z, d in _high_points(geom, m, full)]
     blade = pocket_solid(geom, blo[0] - m.collar_mm)  # with a tab past the mold to pull it by
     dorsal = (block ^ below) - union(sockets) - bolts
     cover = _cover(block, below, full, keys, [blade, bolts, *(feeder_solid(f) for f in feeders)])
@@ -201,6 +230,59 @@ def _without_slivers(solid):
     return union(keep)
 
 
+def _grid_edges(rows: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Every edge, in (x, z), of the facets between successive rings of a polar grid (each
+    (rays, 2)), as (starts, ends): along the rays, along the rings, and the diagonal that splits
+    each quad (as :func:`_disk_faces` splits it)."""
+    starts, ends = [rows[0]], [np.roll(rows[0], -1, axis=0)]
+    for a, b in zip(rows, rows[1:]):
+        starts += [a, b, a]
+        ends += [b, np.roll(b, -1, axis=0), np.roll(b, -1, axis=0)]
+    return np.vstack(starts), np.vstack(ends)
+
+
+def _clear(edges: tuple[np.ndarray, np.ndarray], centre: np.ndarray, radius: float, clear_mm: float) -> bool:
+    """No edge grazes the circle or passes within ``clear_mm`` outside it, and no vertex lies
+    within ``clear_mm`` of it (see GRAZE_DEG)."""
+    p, q = edges
+    d = q - p
+    length = np.maximum(np.linalg.norm(d, axis=1), 1e-12)
+    t = np.clip(np.einsum("ij,ij->i", centre - p, d) / length ** 2, 0.0, 1.0)
+    near = np.linalg.norm(p + d * t[:, None] - centre, axis=1) < radius + clear_mm
+    off_line = np.abs(d[near, 0] * (centre - p[near])[:, 1] - d[near, 1] * (centre - p[near])[:, 0]) / length[near]
+    grazing = off_line > radius * np.cos(np.radians(GRAZE_DEG))
+    on_circle = np.abs(np.linalg.norm(np.vstack([p, q]) - centre, axis=1) - radius) < clear_mm
+    return not grazing.any() and not on_circle.any()
+
+
+def _clear_site(edges, candidates: list[np.ndarray], radius: float, clear_mm: float) -> np.ndarray:
+    """The first candidate centre whose circle the edges do not graze; the first when none is
+    (the STL check then reports the sliver)."""
+    return next((c for c in candidates if _clear(edges, c, radius, clear_mm)), candidates[0])
+
+
+def _steps() -> np.ndarray:
+    return np.arange(0.0, SITE_SHIFT_MM + 1e-9, SITE_STEP_MM)
+
+
+def _along_flanges(x: float, z: float, in_x: float, in_z: float) -> list[np.ndarray]:
+    """Places for the bolt at the corner (x, z), moved along one of the two flanges that meet
+    there (``in_x``, ``in_z``: the signs that lead away from the corner), so its distances to
+    the block's walls stay; the smaller move first."""
+    return [np.array(c) for s in _steps() for c in ((x + in_x * s, z), (x, z + in_z * s))]
+
+
+def _round(p: np.ndarray, radius: float) -> list[np.ndarray]:
+    """Places for a feeder at the high point ``p``: off its grid vertex by OFF_VERTEX_MM first
+    (where the channel would meet the vertex's faces edge on), then on rings round that, as far
+    as keeps the high point inside the channel by PEAK_INSIDE_MM (the air it gathers goes up
+    the channel)."""
+    first = p + OFF_VERTEX_MM
+    angles = np.radians(np.arange(0, 360, 45))
+    rings = [first + s * np.array([np.cos(a), np.sin(a)]) for s in _steps()[1:] for a in angles]
+    return [first] + [c for c in rings if np.hypot(*(c - p)) <= radius - PEAK_INSIDE_MM]
+
+
 def _parting_height(geom: PalmGeometry, x: float, z: float) -> float:
     """The parting surface's height beyond the outline: the inner face's rim on the nearest ray."""
     d = np.array([x, z]) - np.asarray(geom.centre)
@@ -208,7 +290,24 @@ def _parting_height(geom: PalmGeometry, x: float, z: float) -> float:
     return float(np.asarray(geom.inner)[-1, j])
 
 
-def _high_points(geom: PalmGeometry, m: MoldSpec, spacing_mm: float = 12.0) -> list[tuple]:
+def _lowest_outer(pad_solid, at: np.ndarray, diameter: float, near_min: float) -> float:
+    """The outer face's lowest point under a channel's circle: the grid's vertices within it
+    (``near_min``) and the face itself along the circle, read by rays cast down onto the pad at
+    four points per side of the channel's polygon. A facet of the grid that reaches into the
+    circle from a vertex outside it can dip below every vertex inside (a 169.5 mm right hand's
+    first vent, on a steep rim, started level with the face at its edge and left a 1.6 µm
+    facet), and a channel that starts there grazes the face."""
+    lo, hi = np.asarray(pad_solid.bounding_box()).reshape(2, 3)
+    out = near_min
+    for a in np.linspace(0.0, 2 * np.pi, 4 * CIRCLE_SEGMENTS, endpoint=False):
+        x, z = at + diameter / 2 * np.array([np.cos(a), np.sin(a)])
+        hits = pad_solid.ray_cast((x, hi[1] + 1.0, z), (x, lo[1] - 1.0, z))
+        if hits:
+            out = min(out, float(hits[0].position[1]))
+    return out
+
+
+def _high_points(geom: PalmGeometry, m: MoldSpec, pad_solid, spacing_mm: float = 12.0) -> list[tuple]:
     """Poured palm up, the outer face's local maxima are where air gathers: the highest takes the
     sprue, the others (at least ``spacing_mm`` apart) a vent each."""
     outer = np.asarray(geom.outer)
@@ -223,20 +322,25 @@ def _high_points(geom: PalmGeometry, m: MoldSpec, spacing_mm: float = 12.0) -> l
         cand.append((float(outer[0, 0]), xz[0, 0]))
     cand.sort(key=lambda c: -c[0])
     inner, pts = np.asarray(geom.inner).reshape(-1), xz.reshape(-1, 2)
+    rings = [geom.points(k / geom.rings, np.asarray(geom.rim_inset) if k == geom.rings else None)
+             for k in range(1, geom.rings + 1)]
+    starts, ends = _grid_edges(rings)
+    hub = np.broadcast_to(np.asarray(geom.centre, dtype=float), rings[0].shape)
+    outer_edges = np.vstack([starts, hub]), np.vstack([ends, rings[0]])  # and the spokes from the centre
     chosen: list[tuple[str, float, np.ndarray, float]] = []
     for y, p in cand:
         if any(np.hypot(*(p - q)) < spacing_mm for _, _, q, _ in chosen):
             continue
         # The highest point that takes the sprue's width gets it; every other peak (higher ones
-        # too steep for the sprue among them) a vent. Each channel sits a little off its grid
-        # vertex (whose faces it would otherwise meet edge on) and starts below the outer face
-        # everywhere under it, so it opens cleanly, and above the inner one.
-        at = p + OFF_VERTEX_MM
+        # too steep for the sprue among them) a vent. Each channel sits near its grid vertex
+        # where the grid's edges do not graze it (:func:`_round`) and starts below the outer
+        # face everywhere under it, so it opens cleanly, and above the inner one.
         kinds = ("vent",) if any(k == "sprue" for k, *_ in chosen) else ("sprue", "vent")
         for kind in kinds:
             d = m.sprue_diameter_mm if kind == "sprue" else m.vent_diameter_mm
+            at = _clear_site(outer_edges, _round(p, d / 2), d / 2, FEEDER_CLEAR_MM)
             near = np.hypot(*(pts - at).T) <= d / 2 + OFF_VERTEX_MM * 2
-            start = float(outer.reshape(-1)[near].min()) - FEEDER_OVERLAP_MM
+            start = _lowest_outer(pad_solid, at, d, float(outer.reshape(-1)[near].min())) - FEEDER_OVERLAP_MM
             if start > float(inner[near].max()) + FEEDER_OVERLAP_MM:
                 chosen.append((kind, start, at, d))
                 break
