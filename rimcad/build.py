@@ -32,6 +32,7 @@ import numpy as np
 import yaml
 
 from rimcad import __version__
+from rimcad.cache import code_digest
 from rimcad.atomic import BACKUP, journal, recover, remove, replace, write_bytes, write_text
 from rimcad.errors import FILE_CHARS, InputError, OutputError, shorten
 from rimcad.manifest import MANIFEST, inside_folder
@@ -63,27 +64,8 @@ class BuildResult:
     casts_cached: list[str] = field(default_factory=list)
 
 
-def package_digest(*packages: str) -> str:
-    """Hash of packages' (or modules') source: editing how an artifact is made invalidates its cache.
-
-    Read as files beside this one, without importing them (importing rimcad.cad would load
-    the CAD kernel, rimcad.sim MuJoCo)."""
-    h = hashlib.sha256()
-    root = resources.files("rimcad")
-    for package in packages:
-        *parents, last = package.split(".")[1:]
-        folder = root.joinpath(*parents, last)
-        # A package's modules, or one module (rimcad.plates).
-        entries = folder.iterdir() if folder.is_dir() else [root.joinpath(*parents, f"{last}.py")]
-        for entry in sorted(entries, key=lambda e: e.name):
-            if entry.name.endswith(".py"):
-                h.update(f"{package}/{entry.name}".encode())
-                h.update(entry.read_bytes())
-    return h.hexdigest()
-
-
 def cad_code_digest() -> str:
-    return package_digest("rimcad.cad")
+    return code_digest("rimcad.cad")
 
 
 def output_dirs(spec: HandSpec, root: str | Path | None) -> tuple[Path, Path]:
@@ -115,7 +97,8 @@ def _previous(out_dir: Path) -> dict[str, dict]:
 
 
 def cast_code_digest() -> str:
-    return package_digest("rimcad.molds")
+    # What a worker runs to cast (the skins' geometry is in the casts' keys as data).
+    return code_digest("rimcad.molds.artifact")
 
 
 def _reusable(entry: dict | None, key: str, out_dir: Path) -> bool:
@@ -190,7 +173,7 @@ def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list
     items += [PrintItem(a["name"], "molds", staging / MOLD_STAGING / Path(a["files"]["stl"]).name
                         if a["casts"] in staged_casts else out_dir / a["files"]["stl"], a["sha256"]["stl"], tuple(a["pull"]))
               for a in cast_artifacts if a["kind"] == "mold"]
-    return plan_plates(items, spec.bed_mm, package_digest("rimcad.plates"), previous.get(f"{spec.name}_plates"),
+    return plan_plates(items, spec.bed_mm, code_digest("rimcad.plates"), previous.get(f"{spec.name}_plates"),
                        out_dir, _sha256, spec.source)
 
 
@@ -493,7 +476,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     skin_entries = [a for a in cast_artifacts if a["kind"] == "skin"]
     glb_key = hashlib.sha256(canonical_json({
         "pieces": [[a["name"], a["material"], a["sha256"]["stl"], a.get("frame")] for a in artifacts + skin_entries],
-        "assembly": assembly_key, "code": package_digest("rimcad.mesh.assembly", "rimcad.mesh.gltf")}).encode()).hexdigest()
+        "assembly": assembly_key, "code": code_digest("rimcad.mesh.assembly", "rimcad.mesh.gltf")}).encode()).hexdigest()
     old_glb = old_assembly or {}
     if not (old_glb.get("glb_cache_key") == glb_key
             and _sha256(out_dir / assembly_files["glb"]) == old_glb.get("sha256", {}).get("glb")):
@@ -547,10 +530,11 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
     write_text(out_dir / RESOLVED, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
     # The MuJoCo model reads the manifest and the parts it lists, so it comes last; it is
-    # rewritten only when a part, the parameters or the simulation code changed, or the
-    # skeleton's (its tendon routes place the model's sites).
+    # rewritten only when a part, the parameters or the code it runs changed (the simulation's,
+    # and all it imports: the skeleton's tendon routes place its sites, the molds' skin geometry
+    # its skin pieces).
     sim_key = hashlib.sha256(canonical_json({"parts": [k for _, k, _, _ in plan], "params": spec.sha256(),
-                                             "code": package_digest("rimcad.sim", "rimcad.mechanics",
+                                             "code": code_digest("rimcad.sim", "rimcad.mechanics",
                                                                      "rimcad.skeleton")})
                              .encode()).hexdigest()
     old_sim = previous.get(f"{spec.name}_mjcf") or {}

@@ -15,6 +15,7 @@ from html import escape
 from importlib import resources
 from pathlib import Path
 
+from rimcad.cache import code_digest
 from rimcad.sim.mjcf import RENDER_DIR
 from rimcad.skeleton import Skeleton
 
@@ -57,18 +58,16 @@ def _render_files(folder: Path) -> list[str]:
     return sorted(f"{RENDER_DIR}/{p.name}" for p in d.glob("*.png")) if d.is_dir() else []
 
 
-def code_digest() -> str:
-    from rimcad.build import package_digest
-
+def report_code_digest() -> str:
     js = resources.files("rimcad.reporting").joinpath("viewer.js").read_bytes()
-    return hashlib.sha256((package_digest("rimcad.reporting", "rimcad.skeleton", "rimcad.mechanics", "rimcad.report",
+    return hashlib.sha256((code_digest("rimcad.reporting", "rimcad.skeleton", "rimcad.mechanics", "rimcad.report",
                                           "rimcad.bom") + hashlib.sha256(js).hexdigest()).encode()).hexdigest()
 
 
 def report_key(spec, artifacts: list[dict], folder: Path, sha256) -> str:
     h = hashlib.sha256()
     h.update(spec.sha256().encode())
-    h.update(code_digest().encode())
+    h.update(report_code_digest().encode())
     for a in artifacts:
         h.update(json.dumps([a["name"], a.get("sha256", {})], sort_keys=True).encode())
     for rel in [SIM_RESULTS, *_render_files(folder)]:

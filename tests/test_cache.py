@@ -1,0 +1,68 @@
+"""The code in an artifact's cache key is found from the imports, not typed in: an edit to any
+module an artifact runs, however deep in its imports, changes its key, and an edit elsewhere
+does not."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from importlib import resources
+from pathlib import Path
+
+import pytest
+
+from rimcad.cache import closure, code_digest, imports
+
+PACKAGE = Path(str(resources.files("rimcad")))
+
+
+@pytest.fixture()
+def copy(tmp_path) -> Path:
+    dst = tmp_path / "rimcad"
+    shutil.copytree(PACKAGE, dst, ignore=shutil.ignore_patterns("__pycache__"))
+    return dst
+
+
+def _edit(root: Path, module: str) -> None:
+    path = root.joinpath(*module.split(".")[1:]).with_suffix(".py")
+    path.write_text(path.read_text(encoding="utf-8") + "\n# an edit\n", encoding="utf-8")
+
+
+KEYS = {"model": ("rimcad.sim", "rimcad.mechanics", "rimcad.skeleton"), "casts": ("rimcad.molds.artifact",),
+        "report": ("rimcad.reporting",)}
+
+
+def _keys(root: Path) -> dict[str, str]:
+    return {name: code_digest(*modules, root=root) for name, modules in KEYS.items()}
+
+
+def test_the_models_key_follows_the_skins_geometry_code(copy):
+    """The hole this closed: the model's skin pieces come from rimcad.molds.layout and
+    rimcad.molds.palm, which its key once left out. An edit there changes the model's key and
+    the casts'; an edit to the HTML report's page changes the report's key alone."""
+    before = _keys(copy)
+    _edit(copy, "rimcad.molds.palm")
+    after = _keys(copy)
+    assert after["model"] != before["model"] and after["casts"] != before["casts"]
+    _edit(copy, "rimcad.reporting.page")
+    again = _keys(copy)
+    assert again["report"] != after["report"]
+    assert (again["model"], again["casts"]) == (after["model"], after["casts"])
+
+
+def test_a_function_local_import_counts():
+    """rimcad.sim reaches the molds' skin geometry through sim/skin.py's imports; rimcad.cad's
+    STEP writer reaches the mesh welding through a local import (the CAD kernel loaded late)."""
+    assert {"rimcad.molds.layout", "rimcad.molds.palm"} <= set(closure("rimcad.sim"))
+    source = 'def f():\n    from rimcad.molds import (\n        palm_mold,  # a comment\n        layout as lay,\n    )\n'
+    assert {"rimcad.molds", "rimcad.molds.palm_mold", "rimcad.molds.layout"} <= imports(source)
+
+
+def test_the_package_imports_its_own_modules_only_in_the_form_the_scan_reads():
+    """No `import rimcad.x`, no relative import, no importlib: each would be an import the scan
+    does not see, and a stale cache."""
+    hidden = re.compile(r"^\s*(import\s+rimcad\b|from\s+\.)|import_module\(|__import__\(", re.M)
+    found = [str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if hidden.search(p.read_text(encoding="utf-8"))]
+    assert found == []
+    with pytest.raises(KeyError, match="rimcad.nowhere"):
+        closure("rimcad.nowhere")
