@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 
 from rimcad import __version__
-from rimcad.cache import code_digest
+from rimcad.cache import code_digest, file_sha256, reusable
 from rimcad.atomic import BACKUP, journal, recover, remove, replace, write_bytes, write_text
 from rimcad.errors import FILE_CHARS, InputError, OutputError, shorten
 from rimcad.manifest import MANIFEST, inside_folder
@@ -81,13 +81,6 @@ def _assembly_brep(parts: list[dict]) -> dict | None:
     return {key: sum(b[key] for b in breps) for key in ("solids", "faces", "volume_mm3")}
 
 
-def _sha256(path: Path) -> str | None:
-    try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except FileNotFoundError:
-        return None
-
-
 def _previous(out_dir: Path) -> dict[str, dict]:
     try:
         manifest = json.loads((out_dir / MANIFEST).read_text(encoding="utf-8"))
@@ -99,13 +92,6 @@ def _previous(out_dir: Path) -> dict[str, dict]:
 def cast_code_digest() -> str:
     # What a worker runs to cast (the skins' geometry is in the casts' keys as data).
     return code_digest("rimcad.molds.artifact")
-
-
-def _reusable(entry: dict | None, key: str, out_dir: Path) -> bool:
-    if not entry or entry.get("cache_key") != key:
-        return False
-    return all(_sha256(out_dir / rel) == entry.get("sha256", {}).get(fmt)
-               for fmt, rel in entry.get("files", {}).items())
 
 
 class _InProcess:
@@ -174,7 +160,7 @@ def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list
                         if a["casts"] in staged_casts else out_dir / a["files"]["stl"], a["sha256"]["stl"], tuple(a["pull"]))
               for a in cast_artifacts if a["kind"] == "mold"]
     return plan_plates(items, spec.bed_mm, code_digest("rimcad.plates"), previous.get(f"{spec.name}_plates"),
-                       out_dir, _sha256, spec.source)
+                       out_dir, file_sha256, spec.source)
 
 
 OUT_ALLOWED = "a folder that exists or can be created, and that this user can write"
@@ -356,11 +342,11 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
         key = hashlib.sha256(canonical_json({"part": part.digest(), "mesh": spec.mesh.__dict__, "code": code})
                              .encode()).hexdigest()
         files = {fmt: f"parts/{part.name}.{fmt}" for fmt in FORMATS}
-        plan.append((part, key, files, _reusable(previous.get(part.name), key, out_dir)))
+        plan.append((part, key, files, reusable(previous.get(part.name), key, out_dir)))
 
     # Skins and their mold sets: the skin's key hashes its sections and the code that draws
     # it, the molds' the skin's key, the mold parameters and the mold code.
-    casts = plan_casts(skeleton, out_dir, molds_dir, previous, lambda e, k: _reusable(e, k, out_dir),
+    casts = plan_casts(skeleton, out_dir, molds_dir, previous, lambda e, k: reusable(e, k, out_dir),
                        skin_code=hashlib.sha256((code + cast_code_digest()).encode()).hexdigest(),
                        mold_code=cast_code_digest())
     cast_todo = [c for c in casts if not c.reuse]
@@ -379,8 +365,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
         "parts": [k for _, k, _, _ in plan], "code": code,
         "frames": {n: np.round(t, 9).tolist() for n, t in frames.items()}}).encode()).hexdigest()
     old_assembly = previous.get(assembly_name)
-    assembly_todo = not (old_assembly and old_assembly.get("cache_key") == assembly_key
-                         and _sha256(out_dir / assembly_files["step"]) == old_assembly["sha256"].get("step"))
+    assembly_todo = not reusable(old_assembly, assembly_key, out_dir, formats=("step",))
     if reporter:
         reporter.start(len(plan) + len(casts) + 1)
         for p, _, _, reuse in plan:
@@ -477,21 +462,19 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     glb_key = hashlib.sha256(canonical_json({
         "pieces": [[a["name"], a["material"], a["sha256"]["stl"], a.get("frame")] for a in artifacts + skin_entries],
         "assembly": assembly_key, "code": code_digest("rimcad.mesh.assembly", "rimcad.mesh.gltf")}).encode()).hexdigest()
-    old_glb = old_assembly or {}
-    if not (old_glb.get("glb_cache_key") == glb_key
-            and _sha256(out_dir / assembly_files["glb"]) == old_glb.get("sha256", {}).get("glb")):
+    if not reusable(old_assembly, glb_key, out_dir, formats=("glb",), key_field="glb_cache_key"):
         from rimcad.mesh.assembly import assembly_glb  # trimesh: only when the GLB is made
 
         write_bytes(out_dir / assembly_files["glb"], assembly_glb(skeleton, artifacts + skin_entries, out_dir))
     artifacts.append({"name": assembly_name, "kind": "assembly", "files": assembly_files,
-                      "sha256": {fmt: _sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
+                      "sha256": {fmt: file_sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
                       "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key,
                       "skins": [a["name"] for a in skin_entries], "glb_cache_key": glb_key,
                       "brep": _assembly_brep(artifacts)})
     artifacts += cast_artifacts
     from rimcad.slicer import slice_build  # PrusaSlicer, when installed (rimcad.slicer)
 
-    artifacts.append(slice_build(write_plates(plates, out_dir, spec.name, spec.bed_mm), out_dir, spec, _sha256))
+    artifacts.append(slice_build(write_plates(plates, out_dir, spec.name, spec.bed_mm), out_dir, spec, file_sha256))
     skins = [a for a in artifacts if a["kind"] == "skin"]
     molds = [a for a in artifacts if a["kind"] == "mold"]
     parts_volume = sum(a["volume_mm3"] for a in artifacts if a["kind"] == "part")
@@ -502,10 +485,10 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     from rimcad.bom import BOM_FILE, bill_of_materials, bom_csv
 
     bom = bom_csv(bill_of_materials(skeleton, artifacts))
-    if _sha256(out_dir / BOM_FILE) != hashlib.sha256(bom.encode("utf-8")).hexdigest():
+    if file_sha256(out_dir / BOM_FILE) != hashlib.sha256(bom.encode("utf-8")).hexdigest():
         write_text(out_dir / BOM_FILE, bom)  # unchanged: left as it is, as every other output
     artifacts.append({"name": f"{spec.name}_bom", "kind": "bom", "files": {"csv": BOM_FILE},
-                      "sha256": {"csv": _sha256(out_dir / BOM_FILE)}})
+                      "sha256": {"csv": file_sha256(out_dir / BOM_FILE)}})
     manifest = {
         "hand": spec.name,
         "side": spec.side,
@@ -539,8 +522,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
                              .encode()).hexdigest()
     old_sim = previous.get(f"{spec.name}_mjcf") or {}
     sim_files = old_sim.get("files", {})
-    if not (sim_files and old_sim.get("cache_key") == sim_key
-            and all(_sha256(out_dir / rel) == old_sim["sha256"].get(k) for k, rel in sim_files.items())):
+    if not reusable(old_sim, sim_key, out_dir):
         from rimcad.sim import write_sim
 
         # The model reads the manifest: written so far for it (a cached model needs none).
@@ -548,11 +530,11 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
         written = write_sim(out_dir)
         sim_files = {k: str(Path(v).relative_to(out_dir)) for k, v in written.items()}
     artifacts.append({"name": f"{spec.name}_mjcf", "kind": "mjcf", "files": sim_files, "cache_key": sim_key,
-                      "sha256": {k: _sha256(out_dir / rel) for k, rel in sim_files.items()}})
+                      "sha256": {k: file_sha256(out_dir / rel) for k, rel in sim_files.items()}})
     # The report shows every other artifact, so it comes last (rimcad.reporting.artifact).
     from rimcad.reporting.artifact import build_report
 
-    artifacts.append(build_report(out_dir, skeleton, manifest, previous.get(f"{spec.name}_report"), _sha256))
+    artifacts.append(build_report(out_dir, skeleton, manifest, previous.get(f"{spec.name}_report"), file_sha256))
     # Files a previous build listed that this one does not are stale: remove them.
     listed = {rel for a in artifacts for rel in a["files"].values()}
     for entry in previous.values():

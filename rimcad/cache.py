@@ -87,3 +87,24 @@ def code_digest(*modules: str, root: Path | None = None, cached: bool = True) ->
         h.update(module.encode())
         h.update(path.read_bytes())
     return h.hexdigest()
+
+
+def file_sha256(path: Path) -> str | None:
+    """The file's sha256, or None when it is not there."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except FileNotFoundError:
+        return None
+
+
+def reusable(entry: dict | None, key: str, folder: Path, formats: tuple[str, ...] | None = None,
+             key_field: str = "cache_key") -> bool:
+    """A previous build's artifact (its manifest entry) can stand for this build's: it was made
+    under this key and every file it lists (or those of ``formats``) still has the hash it
+    recorded. An entry that lists no file stands for nothing."""
+    if not entry or entry.get(key_field) != key:
+        return False
+    files = {fmt: rel for fmt, rel in entry.get("files", {}).items() if formats is None or fmt in formats}
+    if not files or (formats is not None and set(files) != set(formats)):
+        return False
+    return all(file_sha256(Path(folder) / rel) == entry.get("sha256", {}).get(fmt) for fmt, rel in files.items())

@@ -63,6 +63,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rimcad.cache import reusable
 from rimcad.errors import InputError
 from rimcad.slicer import profile_value
 from rimcad.skeleton.frames import rot_z
@@ -474,8 +475,7 @@ def plan_plates(items: list[PrintItem], bed_mm, code: str, previous: dict | None
     """Reuse the previous plates when nothing they depend on changed, else lay them out (before
     the build moves anything into place, so a bed too small leaves the output untouched)."""
     key = plates_key(items, bed_mm, code)
-    if previous and previous.get("cache_key") == key and all(
-            sha256(out_dir / rel) == previous.get("sha256", {}).get(k) for k, rel in previous.get("files", {}).items()):
+    if reusable(previous, key, out_dir):
         return PlatesPlan(items, key, previous)
     return PlatesPlan(items, key, None, plan(items, bed_mm, file))
 

@@ -66,3 +66,22 @@ def test_the_package_imports_its_own_modules_only_in_the_form_the_scan_reads():
     assert found == []
     with pytest.raises(KeyError, match="rimcad.nowhere"):
         closure("rimcad.nowhere")
+
+
+def test_a_previous_artifact_stands_only_with_its_key_and_every_files_hash(tmp_path):
+    from rimcad.cache import file_sha256, reusable
+
+    (tmp_path / "a.stl").write_bytes(b"solid")
+    (tmp_path / "a.step").write_bytes(b"ISO-10303-21;")
+    entry = {"cache_key": "k", "files": {"stl": "a.stl", "step": "a.step"},
+             "sha256": {"stl": file_sha256(tmp_path / "a.stl"), "step": file_sha256(tmp_path / "a.step")}}
+    assert reusable(entry, "k", tmp_path)
+    assert not reusable(entry, "other", tmp_path) and not reusable(None, "k", tmp_path)
+    assert not reusable({**entry, "files": {}}, "k", tmp_path)  # lists nothing: stands for nothing
+    (tmp_path / "a.step").write_bytes(b"edited")
+    assert not reusable(entry, "k", tmp_path)
+    assert reusable(entry, "k", tmp_path, formats=("stl",))  # the STL alone still stands
+    assert not reusable(entry, "k", tmp_path, formats=("glb",))  # a format it does not list
+    assert not reusable({**entry, "glb_cache_key": "g"}, "k", tmp_path, formats=("stl",), key_field="glb_cache_key")
+    (tmp_path / "a.stl").unlink()
+    assert not reusable(entry, "k", tmp_path, formats=("stl",))

@@ -15,7 +15,7 @@ from html import escape
 from importlib import resources
 from pathlib import Path
 
-from rimcad.cache import code_digest
+from rimcad.cache import code_digest, reusable
 from rimcad.sim.mjcf import RENDER_DIR
 from rimcad.skeleton import Skeleton
 
@@ -80,8 +80,7 @@ def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: di
     spec = skeleton.spec
     artifacts = manifest["artifacts"]
     key = report_key(spec, artifacts, out_dir, sha256)
-    if previous and previous.get("cache_key") == key and all(
-            sha256(out_dir / rel) == previous.get("sha256", {}).get(k) for k, rel in previous.get("files", {}).items()):
+    if reusable(previous, key, out_dir):
         return previous
     from rimcad.atomic import write_bytes, write_text
     from rimcad.report import WIRE_COLUMNS, wire_rows
