@@ -25,7 +25,6 @@ import signal
 import threading
 import time
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -160,7 +159,7 @@ def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list
                         if a["casts"] in staged_casts else out_dir / a["files"]["stl"], a["sha256"]["stl"], tuple(a["pull"]))
               for a in cast_artifacts if a["kind"] == "mold"]
     return plan_plates(items, spec.bed_mm, code_digest("rimcad.plates"), previous.get(f"{spec.name}_plates"),
-                       out_dir, file_sha256, spec.source)
+                       out_dir, spec.source)
 
 
 OUT_ALLOWED = "a folder that exists or can be created, and that this user can write"
@@ -517,8 +516,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     # and all it imports: the skeleton's tendon routes place its sites, the molds' skin geometry
     # its skin pieces).
     sim_key = hashlib.sha256(canonical_json({"parts": [k for _, k, _, _ in plan], "params": spec.sha256(),
-                                             "code": code_digest("rimcad.sim", "rimcad.mechanics",
-                                                                     "rimcad.skeleton")})
+                                             "code": code_digest("rimcad.sim")})
                              .encode()).hexdigest()
     old_sim = previous.get(f"{spec.name}_mjcf") or {}
     sim_files = old_sim.get("files", {})
@@ -534,7 +532,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     # The report shows every other artifact, so it comes last (rimcad.reporting.artifact).
     from rimcad.reporting.artifact import build_report
 
-    artifacts.append(build_report(out_dir, skeleton, manifest, previous.get(f"{spec.name}_report"), file_sha256))
+    artifacts.append(build_report(out_dir, skeleton, manifest, previous.get(f"{spec.name}_report")))
     # Files a previous build listed that this one does not are stale: remove them.
     listed = {rel for a in artifacts for rel in a["files"].values()}
     for entry in previous.values():

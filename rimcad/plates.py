@@ -471,7 +471,7 @@ class PlatesPlan:
 
 
 def plan_plates(items: list[PrintItem], bed_mm, code: str, previous: dict | None, out_dir: Path,
-                sha256, file: str | None = None) -> PlatesPlan:
+                file: str | None = None) -> PlatesPlan:
     """Reuse the previous plates when nothing they depend on changed, else lay them out (before
     the build moves anything into place, so a bed too small leaves the output untouched)."""
     key = plates_key(items, bed_mm, code)

@@ -28,7 +28,7 @@ def _edit(root: Path, module: str) -> None:
     path.write_text(path.read_text(encoding="utf-8") + "\n# an edit\n", encoding="utf-8")
 
 
-KEYS = {"model": ("rimcad.sim", "rimcad.mechanics", "rimcad.skeleton"), "casts": ("rimcad.molds.artifact",),
+KEYS = {"model": ("rimcad.sim",), "casts": ("rimcad.molds.artifact",),
         "report": ("rimcad.reporting",)}
 
 
@@ -51,9 +51,11 @@ def test_the_models_key_follows_the_skins_geometry_code(copy):
 
 
 def test_a_function_local_import_counts():
-    """rimcad.sim reaches the molds' skin geometry through sim/skin.py's imports; rimcad.cad's
-    STEP writer reaches the mesh welding through a local import (the CAD kernel loaded late)."""
+    """rimcad.sim reaches the molds' skin geometry through its imports; the casts reach the CAD
+    kernel's STEP writer through a function-local import in molds/artifact.py; an import
+    inside a function, over several lines, with a comment and an alias, is read."""
     assert {"rimcad.molds.layout", "rimcad.molds.palm"} <= set(closure("rimcad.sim"))
+    assert {"rimcad.cad.export", "rimcad.cad.skin"} <= set(closure("rimcad.molds.artifact"))
     source = 'def f():\n    from rimcad.molds import (\n        palm_mold,  # a comment\n        layout as lay,\n    )\n'
     assert {"rimcad.molds", "rimcad.molds.palm_mold", "rimcad.molds.layout"} <= imports(source)
 

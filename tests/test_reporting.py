@@ -126,18 +126,17 @@ def test_report_shows_every_view_range_mold_set_and_table(built, report):
 def test_simulation_results_are_kept_and_change_the_report(built, tmp_path):
     from rimcad.mesh.validity import Finding
 
-    from rimcad.cache import file_sha256
     from rimcad.reporting.page import sim_section
 
     folder = tmp_path / "b"
     folder.mkdir()
-    key = report_key(built.spec, built.manifest["artifacts"], folder, file_sha256)
+    key = report_key(built.spec, built.manifest["artifacts"], folder)
     assert read_sim_results(folder) is None
     write_sim_results(folder, [Finding("sim/rim_hand.xml", "compiles", True, "21 bodies"),
                                Finding("sim/scene.xml", "power grip holds the can", False, "moved 12 mm")])
     results = read_sim_results(folder)
     assert results["ok"] is False and len(results["findings"]) == 2
-    assert report_key(built.spec, built.manifest["artifacts"], folder, file_sha256) != key
+    assert report_key(built.spec, built.manifest["artifacts"], folder) != key
     shown = sim_section(results, [])
     assert "2 checks, 1 failed (FAIL)" in shown and "<td>FAIL</td>" in shown and "moved 12 mm" in shown
     assert not list(folder.rglob("*.part"))  # written atomically

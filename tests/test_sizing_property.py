@@ -253,7 +253,9 @@ def test_the_palm_channels_placed_as_before_leave_sliver_facets(base, monkeypatc
     draw = (287.7, "broad", 0.579, "right")
     assert draw in DRAWS
     skeleton = build_skeleton(scale.validated(base, drawn_factors(base, *draw[:3]), "before", draw[3]), walls=False)
-    assert not failed(layout_findings(skeleton))
+    placed = layout_findings(skeleton)
+    checked = {f.artifact for f in placed if f.check == "no sliver facets"}
+    assert {f"palm_skin_mold_{r}" for r in ("dorsal", "palmar", "pocket_core")} <= checked and not failed(placed)
     monkeypatch.setattr(palm_mold, "_clear_site", lambda edges, candidates, radius, clear_mm: candidates[0])
     monkeypatch.setattr(palm_mold, "_lowest_outer", lambda pad, at, d, near_min: near_min)
     bad = failed(layout_findings(skeleton))

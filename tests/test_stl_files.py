@@ -158,23 +158,28 @@ def test_a_flat_face_fanned_along_a_nearly_straight_edge_is_triangulated_anew():
     assert out.volume == pytest.approx(block.volume, rel=1e-12)
 
 
-def test_the_small_left_hands_palm_cover_keeps_a_sliver_without_the_flat_faces_step(monkeypatch):
-    """The defect put back: params/small_left_hand.yaml's palm cover, written by the moves alone
-    (as before the flat faces were triangulated anew), keeps a facet under the bar (1.6 µm,
-    where its blade's roof meets the pad's rim); with the step it has none."""
+def test_the_small_left_hands_palm_cover_keeps_a_sliver_without_the_flat_faces_step(monkeypatch, tmp_path):
+    """The defect put back: params/small_left_hand.yaml's palm cover, written by the build's STL
+    writer with the moves alone (as before the flat faces were triangulated anew), keeps a
+    facet under the bar (1.6 µm, where its blade's roof meets the pad's rim); with the step
+    it has none."""
     import rimcad.mesh.weld as weld
     from rimcad.molds.artifact import make_cast
+    from rimcad.molds.artifact import stl_bytes as cast_stl_bytes
     from rimcad.molds.plan import geometries
     from rimcad.params import load_hand
     from rimcad.skeleton import build_skeleton
 
     spec = load_hand(ROOT / "params" / "small_left_hand.yaml")
     palm = next(g for g in geometries(build_skeleton(spec, walls=False)) if g.kind == "palm")
-    _, pieces = make_cast(palm, spec.skin.mold)
-    m = next(p for p in pieces if p.role == "palmar").solid.to_mesh()
-    v = np.asarray(m.vert_properties, dtype=np.float32).astype(float)[:, :3]
-    f = np.asarray(m.tri_verts, dtype=np.int64)
+    cover = next(p for p in make_cast(palm, spec.skin.mold)[1] if p.role == "palmar").solid
 
-    assert facet_heights(*remove_slivers(v, f)).min() >= SLIVER_HEIGHT_MM
+    def lowest() -> float:
+        path = tmp_path / "cover.stl"
+        path.write_bytes(cast_stl_bytes(cover))
+        mesh = load_stl(path)
+        return float(facet_heights(mesh.vertices, mesh.faces).min())
+
+    assert lowest() >= SLIVER_HEIGHT_MM
     monkeypatch.setattr(weld, "_delaunay_flat", lambda v, f, low: f)
-    assert facet_heights(*remove_slivers(v, f)).min() < SLIVER_HEIGHT_MM
+    assert lowest() < SLIVER_HEIGHT_MM

@@ -105,8 +105,9 @@ def remove_slivers(vertices: np.ndarray, faces: np.ndarray, min_height_mm: float
     moves can reach it (a facet still too low is left for the validity check to report).
 
     First the flat faces that hold slivers are triangulated anew (:func:`_delaunay_flat`, no
-    vertex moves). Then, for what is left, a sliver's longest edge is flipped with the neighbour across it when that raises the lower
-    of the pair (a cap: one vertex almost on the opposite edge); otherwise one of its edges,
+    vertex moves). Then, for what is left, a sliver's longest edge is flipped with the
+    neighbour across it when that raises the lower of the pair (a cap: one vertex almost on
+    the opposite edge); otherwise one of its edges,
     shortest first, collapses into one end when the vertex that goes lies within the bar of
     the surface that replaces it (a needle, or a point of a finely divided curve that the mesh
     does not need). Either move keeps every edge shared by two facets in opposite directions,
@@ -236,11 +237,10 @@ def _delaunay_flat(v: np.ndarray, f: np.ndarray, low: np.ndarray) -> np.ndarray:
 def _one_pass(v: np.ndarray, f: np.ndarray, h: np.ndarray, order: np.ndarray, min_height_mm: float):
     """One move per sliver whose neighbourhood no earlier move of this pass has touched (so the
     adjacency built at the start stays true where it is used)."""
-    half = {}
+    half = _half_edges(f)
     around = defaultdict(list)
-    for i, (a, b, c) in enumerate(f.tolist()):
-        half[(a, b)], half[(b, c)], half[(c, a)] = i, i, i
-        for x in (a, b, c):
+    for i, tri in enumerate(f.tolist()):
+        for x in tri:
             around[x].append(i)
     alive = np.ones(len(f), dtype=bool)
     touched: set[int] = set()

@@ -230,11 +230,15 @@ def _without_slivers(solid):
     return union(keep)
 
 
-def _grid_edges(rows: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+def _grid_edges(rows: list[np.ndarray], hub: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Every edge, in (x, z), of the facets between successive rings of a polar grid (each
     (rays, 2)), as (starts, ends): along the rays, along the rings, and the diagonal that splits
-    each quad (as :func:`_disk_faces` splits it)."""
+    each quad (as :func:`_disk_faces` splits it); with ``hub`` (the grid's centre), the spokes
+    from it to the first ring too."""
     starts, ends = [rows[0]], [np.roll(rows[0], -1, axis=0)]
+    if hub is not None:
+        starts.append(np.broadcast_to(hub, rows[0].shape))
+        ends.append(rows[0])
     for a, b in zip(rows, rows[1:]):
         starts += [a, b, a]
         ends += [b, np.roll(b, -1, axis=0), np.roll(b, -1, axis=0)]
@@ -322,11 +326,8 @@ def _high_points(geom: PalmGeometry, m: MoldSpec, pad_solid, spacing_mm: float =
         cand.append((float(outer[0, 0]), xz[0, 0]))
     cand.sort(key=lambda c: -c[0])
     inner, pts = np.asarray(geom.inner).reshape(-1), xz.reshape(-1, 2)
-    rings = [geom.points(k / geom.rings, np.asarray(geom.rim_inset) if k == geom.rings else None)
-             for k in range(1, geom.rings + 1)]
-    starts, ends = _grid_edges(rings)
-    hub = np.broadcast_to(np.asarray(geom.centre, dtype=float), rings[0].shape)
-    outer_edges = np.vstack([starts, hub]), np.vstack([ends, rings[0]])  # and the spokes from the centre
+    top = _grid(geom, outer, np.asarray(geom.rim_inset))[:, [0, 2]]  # the outer face's vertices, as cut
+    outer_edges = _grid_edges(list(top[1:].reshape(geom.rings, -1, 2)), hub=top[0])
     chosen: list[tuple[str, float, np.ndarray, float]] = []
     for y, p in cand:
         if any(np.hypot(*(p - q)) < spacing_mm for _, _, q, _ in chosen):

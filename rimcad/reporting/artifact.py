@@ -15,7 +15,7 @@ from html import escape
 from importlib import resources
 from pathlib import Path
 
-from rimcad.cache import code_digest, reusable
+from rimcad.cache import code_digest, file_sha256, reusable
 from rimcad.sim.mjcf import RENDER_DIR
 from rimcad.skeleton import Skeleton
 
@@ -60,26 +60,25 @@ def _render_files(folder: Path) -> list[str]:
 
 def report_code_digest() -> str:
     js = resources.files("rimcad.reporting").joinpath("viewer.js").read_bytes()
-    return hashlib.sha256((code_digest("rimcad.reporting", "rimcad.skeleton", "rimcad.mechanics", "rimcad.report",
-                                          "rimcad.bom") + hashlib.sha256(js).hexdigest()).encode()).hexdigest()
+    return hashlib.sha256((code_digest("rimcad.reporting") + hashlib.sha256(js).hexdigest()).encode()).hexdigest()
 
 
-def report_key(spec, artifacts: list[dict], folder: Path, sha256) -> str:
+def report_key(spec, artifacts: list[dict], folder: Path) -> str:
     h = hashlib.sha256()
     h.update(spec.sha256().encode())
     h.update(report_code_digest().encode())
     for a in artifacts:
         h.update(json.dumps([a["name"], a.get("sha256", {})], sort_keys=True).encode())
     for rel in [SIM_RESULTS, *_render_files(folder)]:
-        h.update(f"{rel}:{sha256(Path(folder) / rel)}".encode())
+        h.update(f"{rel}:{file_sha256(Path(folder) / rel)}".encode())
     return h.hexdigest()
 
 
-def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: dict | None, sha256) -> dict:
+def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: dict | None) -> dict:
     """Write (or keep) the report; return its manifest entry."""
     spec = skeleton.spec
     artifacts = manifest["artifacts"]
-    key = report_key(spec, artifacts, out_dir, sha256)
+    key = report_key(spec, artifacts, out_dir)
     if reusable(previous, key, out_dir):
         return previous
     from rimcad.atomic import write_bytes, write_text
