@@ -148,7 +148,6 @@ def _parting(geom: PalmGeometry, reach: float, floor: float):
     outline by ``reach``, down to ``floor``."""
     rays = len(geom.radius)
     inner = np.asarray(geom.inner)
-    u, r = np.asarray(geom.directions), np.asarray(geom.radius)
     rows = [np.column_stack([geom.points(k / geom.rings)[:, 0], inner[k], geom.points(k / geom.rings)[:, 1]])
             for k in range(geom.rings + 1)]
     for xz in _runout_rows(geom, reach)[1:]:

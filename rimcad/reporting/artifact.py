@@ -127,7 +127,7 @@ def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: di
     write_text(out_dir / REPORT_FILE, text)
     files = {"html": REPORT_FILE, **files}
     return {"name": f"{spec.name}_report", "kind": "report", "files": files, "cache_key": key,
-            "sha256": {k: sha256(out_dir / rel) for k, rel in files.items()}}
+            "sha256": {k: file_sha256(out_dir / rel) for k, rel in files.items()}}
 
 
 def _plates(entry: dict) -> str:
