@@ -1,0 +1,392 @@
+"""The scale factors that give a person's measurements, every rule the sizing holds a hand to,
+and a refusal in the measurement's terms when the design cannot make it."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rimcad.errors import InputError
+from rimcad.params.load import parse_hand
+from rimcad.params.schema import FINGERS, HandSpec
+from rimcad.skeleton import build_skeleton
+from rimcad.skeleton.clearance import ClearanceError, check_clearance
+from rimcad.sizing.measure import Measurements, measure
+from rimcad.sizing.rules import Factors, scaled_tree
+
+# Plausibility bounds, to catch a unit slip (cm for mm) before any rule is tried; design choice,
+# wide around the adult range (README: ANSUR II 5th-percentile women to 95th-percentile men).
+# Within them, the design's own rules set the real limits.
+PLAUSIBLE_MM = {"hand_length_mm": (100.0, 300.0), "hand_breadth_mm": (40.0, 150.0),
+                "finger_length_mm": (30.0, 150.0), "thumb_length_mm": (25.0, 120.0)}
+# The measurement a limit is reported for is found to this (mm); the limit is rounded to 0.1 mm
+# toward the side the design can make.
+LIMIT_RESOLUTION_MM = 0.05
+
+
+def factors(base: HandSpec, m: Measurements, base_m: dict | None = None) -> Factors:
+    """Scale factors that give ``m`` exactly (each measurement is affine in its own factor, the
+    others held: solved from two evaluations)."""
+    b = base_m or measure(base)
+    bf = b["finger_length_mm"]
+    if m.finger_length_mm or m.thumb_length_mm is not None:
+        # A digit's length is affine in its own factor (its segments scale, its skin does not).
+        two = measure(parse_hand(scaled_tree(base, Factors(1.0, 1.0, 1.0, {f: 2.0 for f in FINGERS}, 2.0)),
+                                 base.source, check=False))
+
+    def solve(target: float, one: float, at_two: float) -> float:
+        return 1.0 + (target - one) / (at_two - one)
+
+    digit = {f: solve(v, bf[f], two["finger_length_mm"][f]) for f, v in m.finger_length_mm.items()}
+    if "middle" in digit:
+        middle = digit["middle"]
+    elif m.hand_length_mm is not None:
+        middle = m.hand_length_mm / b["hand_length_mm"]  # the whole hand in proportion
+    else:
+        middle = 1.0
+    fingers = {f: digit.get(f, middle) for f in FINGERS}
+    thumb = (solve(m.thumb_length_mm, b["thumb_length_mm"], two["thumb_length_mm"])
+             if m.thumb_length_mm is not None else middle)
+    f = Factors(length=1.0, breadth=1.0, radii=middle, fingers=fingers, thumb=thumb)
+    if m.hand_length_mm is not None:
+        f = _solve(base, f, "length", "hand_length_mm", m.hand_length_mm)
+    elif "middle" in m.finger_length_mm:
+        f = dataclasses.replace(f, length=middle)
+    if m.hand_breadth_mm is not None:
+        f = _solve_breadth(base, f, m.hand_breadth_mm)
+    return f
+
+
+# Bounds of a gap's search (design choice: no gap closes past half the base's) and its
+# resolution as a fraction of the gap (0.004 of an 18 mm gap is 0.07 mm).
+GAP_SEARCH = (0.5, 1.0)
+GAP_RESOLUTION = 0.004
+_FLOORS: dict[tuple, "GapFloors"] = {}
+
+
+class NarrowError(InputError):
+    """A breadth below the narrowest the design makes at this hand's lengths (``narrowest_mm``)."""
+
+    def __init__(self, narrowest_mm: float, message: str, **kw):
+        super().__init__(message, **kw)
+        self.narrowest_mm = narrowest_mm
+
+
+@dataclass(frozen=True)
+class GapFloors:
+    """How far each gap between neighbouring rays may close at one hand's lengths."""
+
+    rays: tuple[str, ...]  # the fingers across the hand, index to little
+    floors: tuple[float, ...]  # per gap, the least fraction of the base's gap that keeps clear
+    held: frozenset  # pairs of rays (frozensets) already at their clearance in the base layout
+    binding: tuple[str, ...]  # per gap, where it stops: the two parts that come too close, and the pose
+
+
+def gap_floors(base: HandSpec, f: Factors, narrow: bool = True) -> GapFloors:
+    """Each gap's floor at this hand's lengths, gap by gap from the index side (the earlier ones
+    at their floors), by the skeleton's clearance check (the rays' parts, and the thumb, which
+    moves with the index, over the mesh check's pose grid).
+
+    A gap whose rays do not clear at the base's spacing (at the base's own length, ring–little:
+    its hulls are coarser than the meshes `rimcad check` passes, 0.02 mm apart at MCP 90°,
+    PIP 45°, the 5th CMC at 44°) is held: it never closes, and it opens with the longer of its
+    two fingers (or the palm), which sets how far the flexed rays swing toward each other.
+    With ``narrow`` the others' floors are searched (the least fraction of the base's gap that
+    still clears); without, they are 1 (a broader hand spreads them with the breadth)."""
+    key = (base.sha256(), f.length, f.radii, tuple(sorted(f.fingers.items())), f.thumb, narrow)
+    if key in _FLOORS:
+        return _FLOORS[key]
+    rays = tuple(n for n in FINGERS if n in base.fingers)
+    pairs = [frozenset(p) for p in zip(rays[:-1], rays[1:])]
+    gaps = [1.0] * len(pairs)
+    why: list[str] = []
+
+    def clear(trial: list[float], k: int, held: frozenset) -> str | None:
+        """None if gap k's rays (and the thumb against the far side) clear; else the failure."""
+        only = {pairs[k]} | {frozenset(("thumb", r)) for r in rays[k + 1:]}
+        # A rule the hand breaks whatever its gaps (a finger too short) is not a clearance: it
+        # propagates, and the refusal names that measurement.
+        spec = parse_hand(scaled_tree(base, dataclasses.replace(f, breadth=1.0, gaps=tuple(trial))), base.source)
+        try:
+            check_clearance(build_skeleton(spec, walls=False), only=only - held)
+        except ClearanceError as exc:
+            return f"{exc.parts[0]} / {exc.parts[1]} at {exc.where}"
+        return None
+
+    held = frozenset()
+    for k in range(len(pairs)):
+        fail = clear(gaps, k, held)
+        if fail is not None:
+            held |= {pairs[k]}
+            gaps[k] = max(1.0, f.length, f.fingers[rays[k]], f.fingers[rays[k + 1]])
+            why.append(f"held, clashing even at the base's spacing ({fail})")
+            continue
+        if not narrow:
+            why.append("spreads with the breadth")
+            continue
+        lo, hi = GAP_SEARCH
+        gaps[k] = lo
+        fail_lo = clear(gaps, k, held)
+        if fail_lo is None:
+            why.append(f"at the search's bound, {lo:g} of the base's")
+            continue
+        nearest = fail_lo
+        while hi - lo > GAP_RESOLUTION:
+            mid = (lo + hi) / 2
+            gaps[k] = mid
+            fail = clear(gaps, k, held)
+            if fail is None:
+                hi = mid
+            else:
+                lo, nearest = mid, fail
+        gaps[k] = hi
+        why.append(nearest)
+    out = GapFloors(rays, tuple(gaps), held, tuple(why))
+    _FLOORS[key] = out
+    return out
+
+
+def _with_gaps(f: Factors, b: float, fl: GapFloors) -> Factors:
+    """The factors at breadth factor ``b``: every gap with it, none below its floor."""
+    gaps = tuple(max(b, g) for g in fl.floors)
+    if b >= 1.0 and not fl.held:
+        return dataclasses.replace(f, breadth=b, gaps=None)  # every gap with the breadth, as z × b
+    return dataclasses.replace(f, breadth=b, gaps=gaps)
+
+
+def at_breadth(base: HandSpec, f: Factors, b: float) -> Factors:
+    """The factors the breadth's solve gives at breadth factor ``b`` (``f`` from the lengths):
+    every gap with the breadth for a hand broader than its lengths, else each gap with it and
+    none below its floor (searched for ``b`` below 1). The breadth in mm rises monotonically with
+    ``b``, so this is the sizing's map from a breadth to a hand, parameterised by the factor
+    the solve's bisection finds: a sweep over hands samples ``b`` without paying for a
+    bisection per hand."""
+    if b >= max(1.0, f.length, *f.fingers.values()):
+        return dataclasses.replace(f, breadth=b, gaps=None)
+    return _with_gaps(f, b, gap_floors(base, f, narrow=b < 1.0))
+
+
+def _solve_breadth(base: HandSpec, f: Factors, target: float) -> Factors:
+    """The breadth factor that gives ``target`` (mm). The breadth rises monotonically with the
+    factor (piecewise linearly: a gap at its floor stops), so it is solved by bisection; the
+    base's own breadth gives exactly 1. A hand broader than its lengths (every gap opening at
+    least as much as the longest finger) needs no clearance search: every gap spreads with it."""
+    spread = _solve(base, f, "breadth", "hand_breadth_mm", target)  # affine while no gap stops
+    if spread.breadth >= max(1.0, f.length, *f.fingers.values()):
+        return spread
+
+    def at(b: float) -> float:
+        return measure(parse_hand(scaled_tree(base, at_breadth(base, f, b)), base.source, check=False))["hand_breadth_mm"]
+
+    one = at(1.0)
+    if target == one:
+        return at_breadth(base, f, 1.0)
+    if target < one:
+        return _solve_narrow(base, f, target)
+    lo, hi = 1.0, 2.0
+    while at(hi) < target:
+        lo, hi = hi, hi * 2
+    for _ in range(80):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if at(mid) < target else (lo, mid)
+        if hi - lo < 1e-13:
+            break
+    return at_breadth(base, f, hi)
+
+
+def _solve_narrow(base: HandSpec, f: Factors, target: float) -> Factors:
+    """A narrower hand than the base layout at this length: every gap closes with the breadth
+    factor b, each no further than its floor; the breadth is monotone in b, solved by
+    bisection. Refused below the narrowest (every gap at its floor)."""
+    fl = gap_floors(base, f)
+
+    def trial(b: float) -> Factors:
+        return at_breadth(base, f, b)
+
+    def at(b: float) -> float:
+        return measure(parse_hand(scaled_tree(base, trial(b)), base.source, check=False))["hand_breadth_mm"]
+
+    narrowest = at(0.0)
+    if target < narrowest - 1e-9:
+        gaps = "; ".join(f"{a}–{b} {'' if frozenset((a, b)) in fl.held else f'to {g:.0%}, '}{why}" for (a, b), g, why in
+                         zip(zip(fl.rays[:-1], fl.rays[1:]), fl.floors, fl.binding))
+        raise NarrowError(narrowest, f"at this length the sections do not shrink and each "
+                         f"gap between the rays closes only until two parts come within "
+                         f"alignment.clearance_mm = {base.alignment.clearance_mm:g} over the range of motion "
+                         f"({gaps})", key="fingers.*.base_mm",
+                         allowed=f"a hand breadth of at least {math.ceil(narrowest * 10) / 10:g} mm")
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if at(mid) < target else (lo, mid)
+        if hi - lo < 1e-12:
+            break
+    return trial(hi)
+
+
+def _solve(base: HandSpec, f: Factors, name: str, measurement: str, target: float) -> Factors:
+    """The factor ``name`` that gives ``target``: the measurement is affine in it on each side
+    of 1 (sections stop shrinking there), so two evaluations on the target's side solve it."""
+    def at(s: float) -> float:
+        trial = parse_hand(scaled_tree(base, dataclasses.replace(f, **{name: s})), base.source, check=False)
+        return measure(trial)[measurement]
+
+    one = at(1.0)
+    other = 2.0 if target >= one else 0.5
+    return dataclasses.replace(f, **{name: 1.0 + (target - one) * (other - 1.0) / (at(other) - one)})
+
+
+def _make(base: HandSpec, m: Measurements, name: str, side: str, source: str, base_m: dict) -> HandSpec:
+    return validated(base, factors(base, m, base_m), name, side, source)
+
+
+def validated(base: HandSpec, f: Factors, name: str, side: str, source: str | None = None) -> HandSpec:
+    """The base scaled by ``f``, checked by every rule the sizing holds a hand to (raises
+    InputError naming the rule it breaks)."""
+    spec = parse_hand(scaled_tree(base, f, name, side), source or base.source)
+    skeleton = build_skeleton(spec)
+    if f.gaps is not None:  # the rays closed up: they must still clear each other
+        check_clearance(skeleton, skip=gap_floors(base, dataclasses.replace(f, breadth=1.0, gaps=None), False).held)
+    molds_fit_the_bed(skeleton)
+    return spec
+
+
+def molds_fit_the_bed(skeleton) -> None:
+    """Every mold piece lies on the printer's bed (``print.bed_mm``) as the print plates lay it
+    (rimcad.plates.layout, the build's own rule, on the pieces the build makes): the palm's
+    mold grows with the hand's length and breadth, and a hand whose mold cannot be printed is
+    refused here, before anything is built, rather than at the plates after every part is made.
+    (The printed parts are far smaller: the carpal block, the largest, is 22 mm wide at the
+    base's breadth.)"""
+    # (Imported here: the molds load the CAD kernel, which a no-op build never needs.)
+    from rimcad.molds.artifact import make_cast
+    from rimcad.molds.plan import geometries
+    from rimcad.plates import PrintItem, layout
+
+    spec = skeleton.spec
+    items, meshes = [], {}
+    for geom in geometries(skeleton):
+        for piece in make_cast(geom, spec.skin.mold)[1]:
+            mesh = piece.solid.to_mesh()
+            meshes[piece.name] = (np.asarray(mesh.vert_properties, dtype=float)[:, :3], np.asarray(mesh.tri_verts))
+            items.append(PrintItem(piece.name, "molds", Path(piece.name), "", tuple(piece.pull)))
+    layout(items, spec.bed_mm, meshes, spec.source)
+
+
+def scale_hand(base: HandSpec, m: Measurements, name: str, side: str | None = None, source: str | None = None,
+               where: str = "measurements.") -> HandSpec:
+    """The base hand sized to ``m``, validated by every rule, or a refusal in the measurement's
+    terms.
+
+    Args:
+        base: the validated base parameter set.
+        m: the measurements; those not given are the base's own.
+        name: the new hand's name (its output folder).
+        side: "left" or "right" (default the base's).
+        source: the file named in errors (default the base's).
+        where: how a measurement is named in errors: ``measurements.`` + key for a file, or
+            ``--`` for command-line flags.
+
+    Raises:
+        InputError: a measurement outside plausible bounds, or a hand the design cannot make.
+    """
+    source = source or base.source
+    side = side or base.side
+    given = m.given()
+    for key, value in given.items():
+        lo, hi = PLAUSIBLE_MM[key.split(".")[0]]
+        if not lo <= value <= hi:
+            raise InputError("out of range for a human hand", file=source, key=_label(key, where), value=value,
+                             allowed=f"{lo:g} to {hi:g} mm")
+    base_m = measure(base)
+    try:
+        return _make(base, m, name, side, source, base_m)
+    except InputError as exc:
+        raise _refusal(base, m, name, side, source, base_m, exc, where) from None
+
+
+def _label(key: str, where: str) -> str:
+    if where == "--":
+        return "--" + key.removesuffix("_mm").replace("_", "-")
+    return where + key
+
+
+def _base_value(base_m: dict, key: str) -> float:
+    if key.startswith("finger_length_mm."):
+        return base_m["finger_length_mm"][key.split(".")[1]]
+    return base_m[key]
+
+
+def _refusal(base, m, name, side, source, base_m, exc: InputError, where: str) -> InputError:
+    """The measurement that, alone moved back toward the base's value, makes the hand buildable,
+    and the limit it crosses (bisection on the design's own rules). If no one measurement does
+    it with the others as given, the first that is out of bounds on its own (the others at the
+    base's) is named."""
+    failure = {"exc": exc}
+
+    def ok(mm: Measurements) -> bool:
+        try:
+            _make(base, mm, name, side, source, base_m)
+            return True
+        except InputError as e:
+            failure["exc"] = e
+            return False
+
+    given = m.given()
+    if isinstance(exc, NarrowError):  # the narrowest breadth at these lengths is known exactly
+        others = " with the other measurements as given" if len(given) > 1 else ""
+        limit = math.ceil(exc.narrowest_mm * 10) / 10
+        return InputError(f"the design cannot make a hand this narrow: {_bare(exc)}", file=source,
+                          key=_label("hand_breadth_mm", where), value=m.hand_breadth_mm,
+                          allowed=f"≥ {limit:g} mm{others}")
+    contexts = [(m, " with the other measurements as given" if len(given) > 1 else "")]
+    if len(given) > 1:
+        contexts.append((None, " with the other measurements at the base hand's"))
+    for context, others in contexts:
+        for key, value in given.items():
+            mm = context or Measurements().with_value(key, value)
+            home = _base_value(base_m, key)
+            lo, hi = PLAUSIBLE_MM[key.split(".")[0]]
+            # The base's own value first, then past it (the narrowest breadth grows with length).
+            probes = [min(hi, max(lo, home + t * (home - value))) for t in (0.0, 0.25, 1.0)]
+            good = next((p for p in probes if p != value and ok(mm.with_value(key, p))), None)
+            if good is None or (context is None and ok(mm)):
+                continue
+            bad, nearest = value, failure["exc"] if context is None else exc
+            while abs(good - bad) > LIMIT_RESOLUTION_MM:
+                mid = (bad + good) / 2
+                if ok(mm.with_value(key, mid)):
+                    good = mid
+                else:
+                    bad, nearest = mid, failure["exc"]
+            reason = _bare(nearest)  # the rule that binds at the limit
+            small = value < good
+            limit = math.ceil(good * 10) / 10 if small else math.floor(good * 10) / 10
+            what = {"hand_breadth_mm": ("narrow", "broad")}.get(key, ("short", "long"))[0 if small else 1]
+            return InputError(f"the design cannot make a hand this {what}: {reason}", file=source,
+                              key=_label(key, where), value=value,
+                              allowed=f"{'≥' if small else '≤'} {limit:g} mm{others}")
+    key = next(iter(given), "hand_length_mm")
+    return InputError(f"the design cannot make this hand: {_bare(exc)}", file=source, key=_label(key, where),
+                      value=given.get(key), allowed="measurements nearer the base hand's (" + ", ".join(
+                          f"{k} {_base_value(base_m, k):.1f}" for k in given) + ")")
+
+
+def _bare(exc: InputError) -> str:
+    """An internal rule's failure, told without its file: what, the key, its value, the limit."""
+    text = str(exc)
+    head = ": ".join(p for p in (exc.file, f"key '{exc.key}'" if exc.key else None) if p)
+    text = text[len(head) + 2:] if head and text.startswith(head) else text
+    tail = ""
+    if exc.value is not None:
+        tail += f" (got {exc.value:g})" if isinstance(exc.value, float) else f" (got {exc.value!r})"
+    if exc.allowed:
+        tail += f"; allowed: {exc.allowed}"
+    what = text[:-len(tail)] if tail and text.endswith(tail) else text
+    value = f" = {exc.value:.4g}" if isinstance(exc.value, float) else ""
+    needs = f", where {exc.allowed}" if exc.allowed else ""
+    return f"{what} [{exc.key}{value}{needs}]" if exc.key else what
