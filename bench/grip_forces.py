@@ -21,7 +21,8 @@ from pathlib import Path
 import mujoco
 
 from rimcad.sim import grip
-from rimcad.sim.mjcf import SCENE_FILE, read_build
+from rimcad.folder import SCENE_FILE
+from rimcad.sim.mjcf import read_build
 
 WAYS = {"palm-up": grip.PALM_UP, "fingers down": grip.HOLD_GRAVITY}
 

@@ -1,6 +1,6 @@
 """Draws docs/measure_hand.png, the README's figure of how to measure a hand for rimcad.
 
-A schematic right hand, seen from the back, with the four measurements of rimcad.params.scale. Needs
+A schematic right hand, seen from the back, with the four measurements of rimcad.sizing. Needs
 matplotlib (`pip install '.[docs]'`); run `python docs/measure_figure.py`.
 """
 

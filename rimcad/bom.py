@@ -18,7 +18,6 @@ from rimcad.skeleton import Skeleton
 from rimcad.skeleton.thumb import THENAR_TENDONS, shaft_room
 
 COLUMNS = ("category", "item", "where", "quantity", "size", "length_mm", "note")
-BOM_FILE = "bom.csv"
 # Design choices for cutting. Nitinol: this much wire past each crimp sleeve, to hold while
 # crimping and trim after. Tendon: this much past the knot pocket to tie the stopper knot, and
 # this much at the spool to wind on and fasten.

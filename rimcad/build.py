@@ -34,8 +34,9 @@ from rimcad import __version__
 from rimcad.cache import code_digest, file_sha256, reusable
 from rimcad.atomic import BACKUP, journal, recover, remove, replace, write_bytes, write_text
 from rimcad.errors import FILE_CHARS, InputError, OutputError, shorten
-from rimcad.manifest import MANIFEST, inside_folder
-from rimcad.params import dump_hand, load_hand
+from rimcad.folder import ASSEMBLY_DIR, BOM_FILE, MANIFEST, MOLDS_DIR, OUT_DIR, PARAMS_FILE, PARTS_DIR, inside_folder, output_dirs
+from rimcad.params import dump_hand
+from rimcad.sizing import apply_flags, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.skeleton import Skeleton, build_skeleton
 from rimcad.skeleton.palm import WRIST_DOWN, CarpalGeometry
@@ -43,7 +44,6 @@ from rimcad.molds.plan import cast_entries, plan_casts
 from rimcad.plates import PlatesPlan, PrintItem, plan_plates, write_plates
 from rimcad.workers import ignore_interrupt, run_assembly, run_cast, run_part
 
-RESOLVED = "params.resolved.yaml"
 FORMATS = ("step", "stl")
 STAGING = ".staging"
 MOLD_STAGING = "molds"  # mold pieces, staged beside the parts and moved to molds/<hand>/
@@ -65,11 +65,6 @@ class BuildResult:
 
 def cad_code_digest() -> str:
     return code_digest("rimcad.cad")
-
-
-def output_dirs(spec: HandSpec, root: str | Path | None) -> tuple[Path, Path]:
-    base = Path(root) if root is not None else Path.cwd()
-    return base / "out" / spec.name, base / "molds" / spec.name
 
 
 def _assembly_brep(parts: list[dict]) -> dict | None:
@@ -199,7 +194,7 @@ def build_lock(root: Path, name: str, flag: str):
     run. The lock is the kernel's (flock), so a killed build never leaves it held. The file
     is removed when the lock is released (and ``out/`` too if this build made it and left it
     empty), so a refused build leaves the output root as it found it."""
-    path = root / "out" / f".{name}{LOCK_SUFFIX}"
+    path = root / OUT_DIR / f".{name}{LOCK_SUFFIX}"
     made_out = not path.parent.exists()
     for _ in range(100):  # each retry follows a holder that removed the file as it released
         try:
@@ -275,20 +270,18 @@ def recover_folder(folder: Path, flag: str = "DIR") -> bool:
     folder = Path(folder).absolute()
     if not (folder / BACKUP).exists() or len(folder.parents) < 2:
         return False
-    molds_dir = folder.parents[1] / "molds" / folder.name  # where output_dirs puts them
-    if folder.parent.name != "out":  # a copied folder: no build can be writing it
+    molds_dir = folder.parents[1] / MOLDS_DIR / folder.name  # where output_dirs puts them
+    if folder.parent.name != OUT_DIR:  # a copied folder: no build can be writing it
         return recover(folder, molds_dir)
     with build_lock(folder.parents[1], folder.name, flag):
         return recover(folder, molds_dir)
 
 
 def prepare(params: str | Path, size: dict | None = None) -> Skeleton:
-    """Load, validate and lay out the hand, sized by ``size`` (rimcad.params.scale.apply_flags'
+    """Load, validate and lay out the hand, sized by ``size`` (rimcad.sizing.apply_flags'
     arguments) if given; raises InputError before anything is written."""
     spec = load_hand(params)
     if size:
-        from rimcad.params.scale import apply_flags
-
         spec = apply_flags(spec, **size)
     return build_skeleton(spec)
 
@@ -313,10 +306,10 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
     base = Path(root) if root is not None else Path.cwd()
     check_output_root(base, "--out" if root is not None else "the working folder")
     skeleton = prepare(params, size)
-    out_dir, _ = output_dirs(skeleton.spec, root)
+    out_dir, _ = output_dirs(root, skeleton.spec.name)
     with build_lock(base, skeleton.spec.name, "--out" if root is not None else "the working folder"):
         try:
-            recover(*output_dirs(skeleton.spec, root))  # a build killed while it published: undone first
+            recover(*output_dirs(root, skeleton.spec.name))  # a build killed while it published: undone first
             with contextlib.ExitStack() as publishing:
                 return _build(skeleton, root, jobs, reporter, t0, publishing)
         except BaseException as exc:
@@ -332,7 +325,7 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
 def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter, t0: float,
            publishing: contextlib.ExitStack) -> BuildResult:
     spec = skeleton.spec
-    out_dir, molds_dir = output_dirs(spec, root)
+    out_dir, molds_dir = output_dirs(root, spec.name)
     code = cad_code_digest()
     previous = _previous(out_dir)
     parts = skeleton.parts()
@@ -340,7 +333,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     for part in parts:
         key = hashlib.sha256(canonical_json({"part": part.digest(), "mesh": spec.mesh.__dict__, "code": code})
                              .encode()).hexdigest()
-        files = {fmt: f"parts/{part.name}.{fmt}" for fmt in FORMATS}
+        files = {fmt: f"{PARTS_DIR}/{part.name}.{fmt}" for fmt in FORMATS}
         plan.append((part, key, files, reusable(previous.get(part.name), key, out_dir)))
 
     # Skins and their mold sets: the skin's key hashes its sections and the code that draws
@@ -359,7 +352,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     # The assembly STEP holds every part: its key is theirs together with where they sit.
     frames = skeleton.frames()  # the neutral pose
     assembly_name = f"{spec.name}_assembly"
-    assembly_files = {"step": f"assembly/{spec.name}.step", "glb": f"assembly/{spec.name}.glb"}
+    assembly_files = {fmt: f"{ASSEMBLY_DIR}/{spec.name}.{fmt}" for fmt in ("step", "glb")}
     assembly_key = hashlib.sha256(canonical_json({
         "parts": [k for _, k, _, _ in plan], "code": code,
         "frames": {n: np.round(t, 9).tolist() for n, t in frames.items()}}).encode()).hexdigest()
@@ -481,7 +474,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     skin_mass = sum(a["mass_g"] for a in skins)
     # The bill of materials and cut lists: skeleton lengths, the parts' masses and the casts'
     # silicone (cheap: no CAD).
-    from rimcad.bom import BOM_FILE, bill_of_materials, bom_csv
+    from rimcad.bom import bill_of_materials, bom_csv
 
     bom = bom_csv(bill_of_materials(skeleton, artifacts))
     if file_sha256(out_dir / BOM_FILE) != hashlib.sha256(bom.encode("utf-8")).hexdigest():
@@ -492,7 +485,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
         "hand": spec.name,
         "side": spec.side,
         "params_sha256": spec.sha256(),
-        "params_file": RESOLVED,
+        "params_file": PARAMS_FILE,
         "rimcad_version": __version__,
         "artifacts": artifacts,
         # volume_mm3 and mass_g: the printed parts; the skins on their own and with the parts
@@ -510,7 +503,7 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
                                                   for a in skins), 2)},
     }
     header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
-    write_text(out_dir / RESOLVED, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
+    write_text(out_dir / PARAMS_FILE, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
     # The MuJoCo model reads the manifest and the parts it lists, so it comes last; it is
     # rewritten only when a part, the parameters or the code it runs changed (the simulation's,
     # and all it imports: the skeleton's tendon routes place its sites, the molds' skin geometry

@@ -12,11 +12,12 @@ from rich.console import Console
 from rich.table import Table
 
 from rimcad.errors import InputError, shorten
-from rimcad.manifest import DETAIL_CHARS, MANIFEST, read_manifest
+from rimcad.folder import DETAIL_CHARS, MANIFEST, PARAMS_FILE, REPORT_FILE, check_files, read_manifest
 from rimcad.mesh.channels import check_features
-from rimcad.mesh.interference import check_interference, check_rotation_stop, pose_grid
+from rimcad.mesh.interference import check_interference, check_rotation_stop
+from rimcad.skeleton.poses import pose_grid
 from rimcad.mesh.tendons import check_tendon_paths
-from rimcad.mesh.validity import Finding, check_mesh, load_stl, to_manifold
+from rimcad.mesh.validity import Finding
 from rimcad.params import load_hand
 from rimcad.skeleton import CarpalGeometry, build_skeleton
 
@@ -118,7 +119,7 @@ def _report_and_plates(folder: Path, artifacts: list[dict], spec=None) -> list[F
     everything the page refers to exists beside it; the plates read back with every printed
     part and mold piece on exactly one, on and within the bed, none overlapping."""
     from rimcad.plates import verify
-    from rimcad.reporting.artifact import REPORT_FILE, referenced_files
+    from rimcad.reporting.artifact import referenced_files
 
     out = []
     for kind in ("report", "plates"):
@@ -138,7 +139,7 @@ def _report_and_plates(folder: Path, artifacts: list[dict], spec=None) -> list[F
                 out += [Finding(entry["name"], check, ok, detail) for check, ok, detail in verify(folder, entry, printed)]
                 from rimcad import slicer
 
-                spec = spec or load_hand(folder / "params.resolved.yaml")
+                spec = spec or load_hand(folder / PARAMS_FILE)
                 out += [Finding(entry["name"], *row) for row in slicer.verify(folder, entry, spec)]
     return out
 
@@ -156,31 +157,6 @@ def _bom(folder: Path, entry: dict, skeleton, artifacts: list[dict]) -> list[Fin
             Finding(entry["name"], "bom matches the hand",
                     text.decode("utf-8", errors="replace") == bom_csv(bill_of_materials(skeleton, artifacts)),
                     "every length, count and mass is the skeleton's and the parts'")]
-
-
-def check_files(folder: Path, name: str, entry: dict):
-    """An artifact's files against the manifest's hashes, and its STL's validity. Returns the
-    findings and the STL as a Manifold when the mesh is itself sound (it then takes part in the
-    geometric checks even if it disagrees with the manifest, which is reported on its own)."""
-    out = []
-    for fmt, rel in entry["files"].items():
-        f = folder / rel
-        if not f.is_file():
-            out.append(Finding(name, f"{fmt} file present", False, f"{rel} is missing"))
-            continue
-        digest = hashlib.sha256(f.read_bytes()).hexdigest()
-        out.append(Finding(name, f"{fmt} file unchanged", digest == entry.get("sha256", {}).get(fmt),
-                           f"{rel} matches the manifest's sha256"))
-    stl = folder / entry["files"].get("stl", "")
-    if not stl.is_file():
-        return out, None
-    try:
-        mesh = load_stl(stl)
-    except Exception as exc:  # noqa: BLE001 -- a truncated or garbage file, whatever trimesh makes of it
-        return out + [Finding(name, "stl readable", False, shorten(f"{entry['files']['stl']}: {exc}", DETAIL_CHARS))], None
-    found = check_mesh(name, mesh, entry.get("volume_mm3"))
-    sound = all(x.ok for x in found if x.check in ("watertight", "manifold3d accepts", "one shell"))
-    return out + found, to_manifold(mesh) if sound else None
 
 
 def _assembly(folder: Path, entry: dict, skeleton, artifacts: list[dict]) -> list[Finding]:

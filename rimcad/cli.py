@@ -52,7 +52,7 @@ def _main(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "build":
-            from rimcad.report import print_summary, progress
+            from rimcad.console import print_summary, progress
 
             from rimcad.build import build
 

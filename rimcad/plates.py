@@ -63,12 +63,12 @@ from pathlib import Path
 
 import numpy as np
 
+from rimcad.folder import PLATES_DIR
 from rimcad.cache import reusable
 from rimcad.errors import InputError
 from rimcad.slicer import profile_value
 from rimcad.skeleton.frames import rot_z
 
-PLATES_DIR = "plates"
 # Design choices: the bed's edge kept clear for a skirt and the bed clips; a gap between parts
 # for a brim on each and the nozzle's travel.
 EDGE_MARGIN_MM = 5.0

@@ -74,7 +74,7 @@ def raw_file(content: bytes) -> Callable[[Path], Path]:
 
 
 def user_file(measurements: dict, **top: object) -> Callable[[Path], Path]:
-    """A per-user file (rimcad.params.scale) on the default parameters, with these measurements."""
+    """A per-user file (rimcad.sizing) on the default parameters, with these measurements."""
     def make(folder: Path) -> Path:
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / VARIANT_NAME
@@ -187,7 +187,7 @@ BAD_INPUTS: list[BadInput] = [
     BadInput("rotation-stop-slot-into-the-exits", variant(set_key("thumb.cmc.rom_deg", 70.0)),
              "thumb.cmc.rom_deg", 70.0),
     BadInput("thumb-ip-too-low", variant(set_key("thumb.height_mm.ip", 6.0)), "thumb.height_mm.ip", 6.0),
-    # Per-user files (rimcad.params.scale): the measurements, the base, and a hand the design
+    # Per-user files (rimcad.sizing): the measurements, the base, and a hand the design
     # cannot make, refused in terms of the measurement.
     BadInput("user-length-in-cm", user_file({"hand_length_mm": 17.2, "hand_breadth_mm": 78}),
              "measurements.hand_length_mm", 17.2),

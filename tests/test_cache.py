@@ -37,11 +37,11 @@ def _keys(root: Path) -> dict[str, str]:
 
 
 def test_the_models_key_follows_the_skins_geometry_code(copy):
-    """The hole this closed: the model's skin pieces come from rimcad.molds.layout and
-    rimcad.molds.palm, which its key once left out. An edit there changes the model's key and
+    """The hole this closed: the model's skin pieces come from rimcad.skins.sleeve and
+    rimcad.skins.palm, which its key once left out. An edit there changes the model's key and
     the casts'; an edit to the HTML report's page changes the report's key alone."""
     before = _keys(copy)
-    _edit(copy, "rimcad.molds.palm")
+    _edit(copy, "rimcad.skins.palm")
     after = _keys(copy)
     assert after["model"] != before["model"] and after["casts"] != before["casts"]
     _edit(copy, "rimcad.reporting.page")
@@ -51,13 +51,13 @@ def test_the_models_key_follows_the_skins_geometry_code(copy):
 
 
 def test_a_function_local_import_counts():
-    """rimcad.sim reaches the molds' skin geometry through its imports; the casts reach the CAD
+    """rimcad.sim reaches the skins' geometry through its imports; the casts reach the CAD
     kernel's STEP writer through a function-local import in molds/artifact.py; an import
     inside a function, over several lines, with a comment and an alias, is read."""
-    assert {"rimcad.molds.layout", "rimcad.molds.palm"} <= set(closure("rimcad.sim"))
+    assert {"rimcad.skins.sleeve", "rimcad.skins.palm"} <= set(closure("rimcad.sim"))
     assert {"rimcad.cad.export", "rimcad.cad.skin"} <= set(closure("rimcad.molds.artifact"))
-    source = 'def f():\n    from rimcad.molds import (\n        palm_mold,  # a comment\n        layout as lay,\n    )\n'
-    assert {"rimcad.molds", "rimcad.molds.palm_mold", "rimcad.molds.layout"} <= imports(source)
+    source = 'def f():\n    from rimcad.skins import (\n        palm,  # a comment\n        sleeve as sl,\n    )\n'
+    assert {"rimcad.skins", "rimcad.skins.palm", "rimcad.skins.sleeve"} <= imports(source)
 
 
 def test_the_package_imports_its_own_modules_only_in_the_form_the_scan_reads():

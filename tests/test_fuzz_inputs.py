@@ -141,14 +141,14 @@ def make_case(rng: random.Random, folder: Path) -> Path:
 
 def test_fuzzed_parameter_files_are_refused_cleanly_or_valid(tmp_path, monkeypatch):
     import rimcad.build
-    import rimcad.params.scale
+    import rimcad.sizing.user
     from rimcad.cli import main
 
     def reached(*args, **kwargs):
         raise Reached
 
     monkeypatch.setattr(rimcad.build, "build_skeleton", reached)
-    monkeypatch.setattr(rimcad.params.scale, "scale_hand", reached)
+    monkeypatch.setattr(rimcad.sizing.user, "scale_hand", reached)
     monkeypatch.chdir(tmp_path)
     rng = random.Random(SEED)
     outcomes = {"refused": 0, "valid": 0}

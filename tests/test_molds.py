@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rimcad.molds.checks import check_set
-from rimcad.molds.layout import sleeves
+from rimcad.skins.sleeve import sleeves
 from rimcad.molds.pieces import box, rod, sleeve_mold, sleeve_skin
 
 # Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.

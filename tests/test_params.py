@@ -14,12 +14,14 @@ from bad_inputs import (BAD_INPUT_IDS, BAD_INPUTS, DEFAULT_PARAMS, BadInput, def
 from rimcad import data
 from rimcad.errors import InputError
 from rimcad.params import FINGER_JOINTS, FINGERS, load_hand, parse_hand
+from rimcad.sizing import load_hand as read_hand
 from rimcad.skeleton import build_skeleton
 
 
 def load_and_lay_out(path):
-    """Everything `rimcad build` does before it writes: load, validate, lay out (min-wall check)."""
-    return build_skeleton(load_hand(path))
+    """Everything `rimcad build` does before it writes: load (a parameter file or a user file),
+    validate, lay out (min-wall check)."""
+    return build_skeleton(read_hand(path))
 
 
 # --- the default file -------------------------------------------------------------------------

@@ -44,7 +44,7 @@ def test_usage_examples_run(tmp_path, built):
     report = (tmp_path / "build" / "out" / "rim_hand" / "report.html").read_text(encoding="utf-8")
     assert 'id="sim-results"' in report and 'id="sim-missing"' not in report
     # The sizing walkthrough's hand: a left hand, built from its scaled parameters.
-    from rimcad.params import load_hand
+    from rimcad.sizing import load_hand
 
     sized = tmp_path / "build" / "out" / "small_left_hand"
     manifest = json.loads((sized / "manifest.json").read_text(encoding="utf-8"))

@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 from outside import need
-from rimcad.reporting.artifact import REPORT_FILE, read_sim_results, referenced_files, report_key, write_sim_results
+from rimcad.folder import REPORT_FILE
+from rimcad.reporting.artifact import read_sim_results, referenced_files, report_key, write_sim_results
 
 # Headless, offline and quiet (no first-run, sync, updates or background requests); WebGL on
 # SwiftShader, the CPU rasteriser, since --disable-gpu leaves no other.
@@ -113,7 +114,7 @@ def test_report_shows_every_view_range_mold_set_and_table(built, report):
     for tendon in skeleton.tendon_routes():
         assert report.count(f"<title>{tendon}</title>") == 2, tendon  # palmar and side
     # The Nitinol table is the build summary's rows; the BOM tables hold bom.csv's every row.
-    from rimcad.report import wire_rows
+    from rimcad.console import wire_rows
 
     for row in wire_rows(built.spec)[0]:
         assert "".join(f'<td class="num">{html.escape(v)}</td>' for v in row[1:]) in report

@@ -1,4 +1,4 @@
-"""Per-user hands (rimcad.params.scale): measurements, rules, guard rails, left hands, Nitinol.
+"""Per-user hands (rimcad.sizing): measurements, rules, guard rails, left hands, Nitinol.
 
 Everything here stops at the skeleton (pure numpy); the full builds of the sweep's extremes,
 right and left, are tests/test_scale_sweep.py, and the README's walkthrough builds a third.
@@ -18,8 +18,9 @@ from conftest import DEFAULT_PARAMS, ROOT
 from rimcad import data
 from rimcad.errors import InputError
 from rimcad.mechanics import nitinol
-from rimcad.params import dump_hand, load_hand, parse_hand
-from rimcad.params import scale
+from rimcad.params import dump_hand, parse_hand
+from rimcad.sizing import load_hand
+from rimcad import sizing
 from rimcad.params.schema import FINGERS
 from rimcad.skeleton import build_skeleton
 from rimcad.skeleton.mirror import MIRROR
@@ -40,7 +41,7 @@ SWEEP_MM = tuple((length, b) for length, narrowest in NARROWEST_MM.items() for b
 
 @pytest.fixture(scope="module")
 def base_m(default_spec):
-    return scale.measure(default_spec)
+    return sizing.measure(default_spec)
 
 
 def leaves(tree: dict, path: str = "") -> list[str]:
@@ -52,7 +53,7 @@ def leaves(tree: dict, path: str = "") -> list[str]:
 
 
 def sized(base, **m) -> object:
-    return scale.scale_hand(base, scale.Measurements(**m), "sized")
+    return sizing.scale_hand(base, sizing.Measurements(**m), "sized")
 
 
 # --- the rules --------------------------------------------------------------------------------
@@ -61,9 +62,9 @@ def test_every_parameter_has_a_rule_and_every_rule_a_parameter(default_spec):
     """A parameter added later cannot scale by accident: each one is named by a rule."""
     keys = [k for k in leaves(dump_hand(default_spec)) if k not in ("name", "side")]
     for key in keys:
-        scale.rule_for(key)
+        sizing.rule_for(key)
     import fnmatch
-    for pattern, _, _ in scale.RULES:
+    for pattern, _, _ in sizing.RULES:
         assert any(fnmatch.fnmatchcase(k, pattern) for k in keys), pattern
 
 
@@ -85,7 +86,7 @@ def test_base_measurements_are_the_skin_over_the_skeleton(default_spec, base_m):
     # The breadth spans the index's and the little finger's sleeves where they start at the
     # knuckles: wider than the MCP sections themselves by at least the sleeves' fit and walls.
     sk = build_skeleton(default_spec)
-    from rimcad.molds.layout import sleeves
+    from rimcad.skins.sleeve import sleeves
 
     by_ray = {g.ray: g for g in sleeves(sk)}
     frames = sk.frames()
@@ -104,12 +105,12 @@ def test_base_measurements_are_the_skin_over_the_skeleton(default_spec, base_m):
 
 
 def test_the_base_hands_own_measurements_give_factors_of_exactly_one(default_spec, base_m):
-    m = scale.Measurements(hand_length_mm=base_m["hand_length_mm"], hand_breadth_mm=base_m["hand_breadth_mm"],
+    m = sizing.Measurements(hand_length_mm=base_m["hand_length_mm"], hand_breadth_mm=base_m["hand_breadth_mm"],
                            finger_length_mm=dict(base_m["finger_length_mm"]), thumb_length_mm=base_m["thumb_length_mm"])
-    f = scale.factors(default_spec, m)
+    f = sizing.factors(default_spec, m)
     assert (f.length, f.breadth, f.radii, f.thumb) == (1.0, 1.0, 1.0, 1.0)
     assert f.fingers == {name: 1.0 for name in FINGERS}
-    spec = scale.scale_hand(default_spec, m, "same")
+    spec = sizing.scale_hand(default_spec, m, "same")
     assert spec == dataclasses.replace(default_spec, name="same")
 
 
@@ -121,8 +122,8 @@ def test_the_base_hands_own_measurements_give_factors_of_exactly_one(default_spe
 ], ids=["short", "long", "every-digit"])
 def test_a_sized_hand_measures_what_was_asked(default_spec, m):
     spec = sized(default_spec, **m)
-    got = scale.measure(spec)
-    for key, value in scale.Measurements(**m).given().items():
+    got = sizing.measure(spec)
+    for key, value in sizing.Measurements(**m).given().items():
         have = got["finger_length_mm"][key.split(".")[1]] if key.startswith("finger") else got[key]
         assert have == pytest.approx(value, abs=1e-6), key
 
@@ -147,7 +148,7 @@ def test_stock_hardware_and_print_settings_do_not_scale(default_spec):
 def test_lengths_keep_table1_proportions_and_sections_grow_but_never_shrink(default_spec):
     for length, breadth in ((172.0, 81.0), (215.0, 98.0)):
         spec = sized(default_spec, hand_length_mm=length, hand_breadth_mm=breadth)
-        f = scale.factors(default_spec, scale.Measurements(hand_length_mm=length, hand_breadth_mm=breadth))
+        f = sizing.factors(default_spec, sizing.Measurements(hand_length_mm=length, hand_breadth_mm=breadth))
         for name in FINGERS:
             a, b = spec.fingers[name], default_spec.fingers[name]
             for seg in ("proximal", "middle", "distal"):
@@ -185,7 +186,7 @@ def test_sweep_of_hand_sizes_lays_out_with_every_wall_and_clear_rays(default_spe
     from rimcad.skeleton.clearance import check_clearance
 
     spec = sized(default_spec, hand_length_mm=length, hand_breadth_mm=breadth)
-    got = scale.measure(spec)
+    got = sizing.measure(spec)
     assert (got["hand_length_mm"], got["hand_breadth_mm"]) == (pytest.approx(length, abs=1e-6),
                                                                 pytest.approx(breadth, abs=1e-6))
     right = build_skeleton(spec)
@@ -194,8 +195,8 @@ def test_sweep_of_hand_sizes_lays_out_with_every_wall_and_clear_rays(default_spe
     pose = ((1.2, 0.9, 1.0), ((0.0, 0.0, 0.0), 0.6, 0.8))  # the ball joint mirrors its angles (mirror.py)
     for name, t in right.frames(*pose).items():
         assert np.allclose(left.frames(*pose)[name], MIRROR @ t @ MIRROR, atol=1e-9), name
-    held = scale.gap_floors(default_spec, dataclasses.replace(
-        scale.factors(default_spec, scale.Measurements(hand_length_mm=length)), gaps=None), False).held
+    held = sizing.gap_floors(default_spec, dataclasses.replace(
+        sizing.factors(default_spec, sizing.Measurements(hand_length_mm=length)), gaps=None), False).held
     check_clearance(left, skip=held)
 
 
@@ -226,13 +227,13 @@ def test_gaps_close_to_their_floors_and_the_held_gap_opens_with_the_fingers(defa
     """At the shortest length every gap can close; at the longest the ring–little gap cannot
     (held), and it opens with the longer of its fingers, so a long narrow hand's ring and little
     fingers keep the base's proportion to their length."""
-    short = scale.factors(default_spec, scale.Measurements(hand_length_mm=SHORTEST, hand_breadth_mm=NARROWEST_MM[SHORTEST]))
+    short = sizing.factors(default_spec, sizing.Measurements(hand_length_mm=SHORTEST, hand_breadth_mm=NARROWEST_MM[SHORTEST]))
     assert short.gaps is not None and all(g < 1.0 for g in short.gaps)
-    long = scale.factors(default_spec, scale.Measurements(hand_length_mm=LONGEST, hand_breadth_mm=NARROWEST_MM[LONGEST]))
+    long = sizing.factors(default_spec, sizing.Measurements(hand_length_mm=LONGEST, hand_breadth_mm=NARROWEST_MM[LONGEST]))
     assert long.gaps[0] < 1.0 and long.gaps[1] < 1.0
     assert long.gaps[2] == pytest.approx(max(long.length, long.fingers["ring"], long.fingers["little"]))
     assert long.gaps[2] > 1.0
-    spec = scale.scale_hand(default_spec, scale.Measurements(hand_length_mm=LONGEST, hand_breadth_mm=90.0), "x")
+    spec = sizing.scale_hand(default_spec, sizing.Measurements(hand_length_mm=LONGEST, hand_breadth_mm=90.0), "x")
     z = {n: spec.fingers[n].base_mm[2] for n in ("ring", "little")}
     base_gap = default_spec.fingers["ring"].base_mm[2] - default_spec.fingers["little"].base_mm[2]
     assert z["ring"] - z["little"] >= base_gap * long.gaps[2] - 1e-9
@@ -255,8 +256,8 @@ RAILS = [
 ]
 
 
-def _measurements(key: str, value: float, others: dict) -> scale.Measurements:
-    return scale.Measurements(**others).with_value(key, value)
+def _measurements(key: str, value: float, others: dict) -> sizing.Measurements:
+    return sizing.Measurements(**others).with_value(key, value)
 
 
 @pytest.mark.parametrize("key, others, outside, rule", RAILS, ids=[r[0] for r in RAILS])
@@ -264,7 +265,7 @@ def test_guard_rail_refuses_in_the_measurements_terms(default_spec, key, others,
     """Outside: one line naming the measurement, the value, the limit and the rule that binds.
     Just inside the limit the hand lays out; just outside it is refused."""
     with pytest.raises(InputError) as info:
-        scale.scale_hand(default_spec, _measurements(key, outside, others), "rail")
+        sizing.scale_hand(default_spec, _measurements(key, outside, others), "rail")
     exc = info.value
     assert exc.key == f"measurements.{key}"
     assert exc.value == outside
@@ -272,9 +273,9 @@ def test_guard_rail_refuses_in_the_measurements_terms(default_spec, key, others,
     assert "\n" not in str(exc)
     limit = limit_from(exc)
     assert outside < limit
-    scale.scale_hand(default_spec, _measurements(key, limit + 0.1, others), "inside")
+    sizing.scale_hand(default_spec, _measurements(key, limit + 0.1, others), "inside")
     with pytest.raises(InputError) as near:
-        scale.scale_hand(default_spec, _measurements(key, limit - 0.2, others), "outside")
+        sizing.scale_hand(default_spec, _measurements(key, limit - 0.2, others), "outside")
     assert near.value.key == f"measurements.{key}"
 
 
@@ -302,7 +303,7 @@ def test_example_files_load_lay_out_and_are_named_after_their_file(example):
 def test_one_example_is_left_and_the_sizes_are_ordered():
     specs = {e: load_hand(ROOT / "params" / f"{e}.yaml") for e in EXAMPLES}
     assert [s.side for s in specs.values()].count("left") == 1
-    lengths = [scale.measure(s)["hand_length_mm"] for s in specs.values()]
+    lengths = [sizing.measure(s)["hand_length_mm"] for s in specs.values()]
     assert lengths == sorted(lengths)
 
 
@@ -314,7 +315,7 @@ def test_base_is_resolved_relative_to_the_user_file(tmp_path):
                     encoding="utf-8")
     spec = load_hand(path)
     assert spec.name == "mine"
-    assert scale.measure(spec)["hand_length_mm"] == pytest.approx(200.0)
+    assert sizing.measure(spec)["hand_length_mm"] == pytest.approx(200.0)
 
 
 def test_a_user_file_cannot_be_a_base(tmp_path):
@@ -328,12 +329,12 @@ def test_a_user_file_cannot_be_a_base(tmp_path):
 
 
 def test_flags_name_the_hand_by_what_changed(default_spec, base_m):
-    spec = scale.apply_flags(default_spec, 172.5, 84.0, "left")
+    spec = sizing.apply_flags(default_spec, 172.5, 84.0, "left")
     assert spec.name == "rim_hand_L172p5_B84_left"
     assert spec.side == "left"
-    assert scale.apply_flags(default_spec, base_m["hand_length_mm"], None, "right") is default_spec
+    assert sizing.apply_flags(default_spec, base_m["hand_length_mm"], None, "right") is default_spec
     with pytest.raises(InputError) as info:
-        scale.apply_flags(default_spec, 140.0, None, None)
+        sizing.apply_flags(default_spec, 140.0, None, None)
     assert info.value.key == "--hand-length"
 
 
@@ -375,12 +376,12 @@ def test_the_paper_hands_wires_are_table3_and_4(default_spec):
         assert w.stress_mpa == pytest.approx(row["stress_mpa"], rel=1e-9)
         assert not w.extrapolated
     assert round(nitinol.TABLE_WIRE_DIAMETER_MM, 2) == row["d_mm"]
-    assert all(r.warning is None for r in scale.wire_reports(default_spec))
+    assert all(r.warning is None for r in nitinol.wire_reports(default_spec))
 
 
 def test_a_larger_hand_bends_its_wires_gentler(default_spec):
     big = sized(default_spec, hand_length_mm=215.0, hand_breadth_mm=98.0)
-    f = scale.factors(default_spec, scale.Measurements(hand_length_mm=215.0, hand_breadth_mm=98.0))
+    f = sizing.factors(default_spec, sizing.Measurements(hand_length_mm=215.0, hand_breadth_mm=98.0))
     for joint, w in nitinol.hand_wire_lives(big).items():
         base = nitinol.hand_wire_lives(default_spec)[joint]
         assert w.bend_radius_mm == pytest.approx(base.bend_radius_mm * f.radii)
@@ -398,7 +399,7 @@ def test_short_lived_joint_gets_a_warning_with_a_thinner_wire_and_an_equal_torqu
     for j in tree["joints"].values():
         j["rolling_radius_mm"] *= 0.85
     spec = parse_hand(tree, check=False)
-    reports = {r.life.joint: r for r in scale.wire_reports(spec)}
+    reports = {r.life.joint: r for r in nitinol.wire_reports(spec)}
     pip = reports["pip"]
     assert pip.life.life_cycles < nitinol.FATIGUE_LIFE_BAR_CYCLES
     assert pip.warning and "bundle of" in pip.warning and "thinner wire" in pip.warning
@@ -433,7 +434,7 @@ def test_the_readmes_refusal_example_is_what_rimcad_prints(tmp_path):
 def test_the_build_summary_prints_the_wires_and_the_warning(default_spec):
     from rich.console import Console
 
-    from rimcad.report import print_wires
+    from rimcad.console import print_wires
 
     tree = dump_hand(default_spec)
     for j in tree["joints"].values():

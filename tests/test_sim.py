@@ -24,7 +24,10 @@ from rimcad.errors import InputError
 from rimcad.mechanics import nitinol
 from rimcad.sim import checks as simchecks
 from rimcad.sim import grip, run_checks, scene, scheme, state, write_sim
-from rimcad.sim.mjcf import HAND_FILE, MOUNT, SCENE_FILE, read_build, tendon_points
+from rimcad.folder import HAND_FILE, SCENE_FILE
+from rimcad.sim.mjcf import read_build
+from rimcad.sim.scene import MOUNT
+from rimcad.skeleton.bodies import tendon_points
 
 # Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
 pytestmark = pytest.mark.xdist_group("test_sim")

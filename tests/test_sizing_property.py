@@ -7,13 +7,13 @@ breadths from the narrowest the design makes at that length (every gap between t
 clearance) to the plausibility bound (150 mm), three narrower than the base's layout (the gaps
 closing) and three broader; each hand left and right. The sizing may refuse a drawn hand only
 for its palm mold's size on the printer's bed, and only broader than the survey's broadest. A hand is drawn by its breadth factor
-(:func:`rimcad.params.scale.at_breadth`, the very map the sizing's breadth solve inverts by
+(:func:`rimcad.params.sizing.at_breadth`, the very map the sizing's breadth solve inverts by
 bisection), so a draw costs no bisection; its breadth in mm is measured, and one hand, 188 × 86
 mm left, goes through the sizing itself from its measurements.
 
 Each hand is held to the cheap levels `rimcad check` relies on (no CAD kernel):
 
-- the sizing's own rules (``scale.validated``: the loader's rules, the skeleton's minimum walls
+- the sizing's own rules (``sizing.validated``: the loader's rules, the skeleton's minimum walls
   and, the rays closed up, their clearance), and the skeleton's clearance over the mesh check's
   pose grid whatever its gaps;
 - every skin and mold piece as the build makes it (manifold3d), written as the build writes it
@@ -38,7 +38,7 @@ import trimesh
 from conftest import DEFAULT_PARAMS
 from rimcad.errors import InputError
 from rimcad.mesh.validity import VOLUME_TOLERANCE, Finding, check_mesh
-from rimcad.params import scale
+from rimcad import sizing
 from rimcad.skeleton import build_skeleton
 from test_scale import BROADEST, LONGEST, SHORTEST
 
@@ -46,7 +46,7 @@ SEED = 20261217
 # The range the sizing makes (README, "Limits"): lengths from its length rail (at the base's
 # other measurements) to the plausibility bound; breadths up to the plausibility bound.
 SHORTEST_MADE_MM = 161.1
-LONGEST_MM, BROADEST_MM = scale.PLAUSIBLE_MM["hand_length_mm"][1], scale.PLAUSIBLE_MM["hand_breadth_mm"][1]
+LONGEST_MM, BROADEST_MM = sizing.PLAUSIBLE_MM["hand_length_mm"][1], sizing.PLAUSIBLE_MM["hand_breadth_mm"][1]
 # The hand that built and then failed its own check (the palm cover's second shell).
 PINNED = (188.0, 86.0, "left")
 NARROW_PER_LENGTH, BROAD_PER_LENGTH = 3, 3
@@ -79,9 +79,9 @@ def by_length(base, length: float):
     """The factors of this length (breadth 1), and the breadth factors of its narrowest hand
     and of a 150 mm broad one."""
     if length not in _BY_LENGTH:
-        f = scale.factors(base, scale.Measurements(hand_length_mm=length))
-        narrowest = min(scale.gap_floors(base, f).floors)
-        broadest = scale.factors(base, scale.Measurements(hand_length_mm=length, hand_breadth_mm=BROADEST_MM)).breadth
+        f = sizing.factors(base, sizing.Measurements(hand_length_mm=length))
+        narrowest = min(sizing.gap_floors(base, f).floors)
+        broadest = sizing.factors(base, sizing.Measurements(hand_length_mm=length, hand_breadth_mm=BROADEST_MM)).breadth
         _BY_LENGTH[length] = (f, narrowest, broadest)
     return _BY_LENGTH[length]
 
@@ -90,13 +90,13 @@ def drawn_factors(base, length: float, span: str, t: float):
     """The sizing's factors at this draw."""
     f, narrowest, broadest = by_length(base, length)
     b = narrowest + t * (1.0 - narrowest) if span == "narrow" else 1.0 + t * (broadest - 1.0)
-    return scale.at_breadth(base, f, b)
+    return sizing.at_breadth(base, f, b)
 
 
 def pinned_hand(base):
     if PINNED not in _SPECS:
         length, breadth, side = PINNED
-        _SPECS[PINNED] = scale.scale_hand(base, scale.Measurements(hand_length_mm=length, hand_breadth_mm=breadth),
+        _SPECS[PINNED] = sizing.scale_hand(base, sizing.Measurements(hand_length_mm=length, hand_breadth_mm=breadth),
                                           "pinned", side)
     return _SPECS[PINNED]
 
@@ -107,7 +107,7 @@ def clearance_findings(skeleton, base, length: float) -> list[Finding]:
     rays closed up)."""
     from rimcad.skeleton.clearance import ClearanceError, check_clearance
 
-    held = scale.gap_floors(base, by_length(base, length)[0], narrow=False).held
+    held = sizing.gap_floors(base, by_length(base, length)[0], narrow=False).held
     try:
         check_clearance(skeleton, skip=held)
     except ClearanceError as exc:
@@ -171,11 +171,11 @@ def test_every_drawn_hand_the_sizing_accepts_is_valid(base, length, span, t, sid
     from rimcad.params import parse_hand
 
     f = drawn_factors(base, length, span, t)
-    got = scale.measure(parse_hand(scale.scaled_tree(base, f), base.source, check=False))
+    got = sizing.measure(parse_hand(sizing.scaled_tree(base, f), base.source, check=False))
     assert got["hand_length_mm"] == pytest.approx(length, abs=1e-6)
     assert got["hand_breadth_mm"] <= BROADEST_MM + 1e-6
     try:
-        spec = scale.validated(base, f, f"drawn_L{length:g}_{span}_{side}".replace(".", "p"), side)
+        spec = sizing.validated(base, f, f"drawn_L{length:g}_{span}_{side}".replace(".", "p"), side)
     except InputError as exc:
         assert exc.key == "print.bed_mm" and got["hand_breadth_mm"] > BROADEST, str(exc)
         return
@@ -189,7 +189,7 @@ def test_every_drawn_hand_the_sizing_accepts_is_valid(base, length, span, t, sid
 def test_the_188_by_86_left_hand_through_the_sizing_is_valid(base):
     spec = pinned_hand(base)
     assert spec.side == "left"
-    assert scale.measure(spec)["hand_breadth_mm"] == pytest.approx(PINNED[1], abs=1e-6)
+    assert sizing.measure(spec)["hand_breadth_mm"] == pytest.approx(PINNED[1], abs=1e-6)
     assert not failed(layout_findings(build_skeleton(spec)))
 
 
@@ -214,14 +214,14 @@ def test_a_hand_whose_palm_mold_outgrows_the_bed_is_refused_and_a_larger_bed_tak
     same hand is made."""
     from rimcad.params import dump_hand, parse_hand
 
-    f = scale.factors(base, scale.Measurements(hand_length_mm=200.0, hand_breadth_mm=BROADEST_MM))
+    f = sizing.factors(base, sizing.Measurements(hand_length_mm=200.0, hand_breadth_mm=BROADEST_MM))
     with pytest.raises(InputError) as info:
-        scale.validated(base, f, "broad", "right")
+        sizing.validated(base, f, "broad", "right")
     assert info.value.key == "print.bed_mm" and "palm_skin_mold_" in str(info.value)
     assert "does not fit on the bed" in str(info.value) and "\n" not in str(info.value)
     tree = dump_hand(base)
     tree["print"]["bed_mm"] = [300.0, 300.0]
-    scale.validated(parse_hand(tree, base.source), f, "broad", "right")
+    sizing.validated(parse_hand(tree, base.source), f, "broad", "right")
 
 
 def test_a_face_on_a_long_thin_triangle_counts_as_cast_and_one_beside_it_does_not():
@@ -252,7 +252,7 @@ def test_the_palm_channels_placed_as_before_leave_sliver_facets(base, monkeypatc
 
     draw = (287.7, "broad", 0.579, "right")
     assert draw in DRAWS
-    skeleton = build_skeleton(scale.validated(base, drawn_factors(base, *draw[:3]), "before", draw[3]), walls=False)
+    skeleton = build_skeleton(sizing.validated(base, drawn_factors(base, *draw[:3]), "before", draw[3]), walls=False)
     placed = layout_findings(skeleton)
     checked = {f.artifact for f in placed if f.check == "no sliver facets"}
     assert {f"palm_skin_mold_{r}" for r in ("dorsal", "palmar", "pocket_core")} <= checked and not failed(placed)

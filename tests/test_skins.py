@@ -11,7 +11,7 @@ import pytest
 import yaml
 from conftest import DEFAULT_PARAMS
 
-from rimcad.molds.layout import _envelope, outer_polygon, sleeves
+from rimcad.skins.sleeve import _envelope, outer_polygon, sleeves
 
 # Its module-scoped fixtures are costly: every test here runs on the xdist worker that made them.
 pytestmark = pytest.mark.xdist_group("test_skins")
@@ -147,7 +147,7 @@ def test_an_interference_fit_grips_and_a_tight_skin_is_caught(built, skeleton):
     import dataclasses
 
     from rimcad.check import check_files
-    from rimcad.molds.layout import build_sleeve
+    from rimcad.skins.sleeve import build_sleeve
     from rimcad.molds.pieces import sleeve_skin
     from rimcad.molds.report import fit
 
@@ -205,7 +205,7 @@ def test_casts_have_their_own_cache_keys(build_copy, tmp_path):
 
 @pytest.fixture(scope="module")
 def palm(skeleton):
-    from rimcad.molds.palm import build_palm
+    from rimcad.skins.palm import build_palm
 
     return build_palm(skeleton)
 
@@ -214,7 +214,7 @@ def test_the_palm_pad_lies_over_the_skeleton_with_its_fit(skeleton, palm):
     """At every grid vertex the inner face is at least the fit above the palmar-most point of
     the carpal block and the five metacarpals (where one lies under it), and the pad is at least
     its rim's thickness."""
-    from rimcad.molds.palm import palm_parts, palmar_envelope
+    from rimcad.skins.palm import palm_parts, palmar_envelope
 
     p = skeleton.spec.skin.palm
     rho = np.arange(palm.rings + 1) / palm.rings
@@ -270,7 +270,7 @@ def test_the_pocket_core_lets_air_out_and_pulls_with_draft(skeleton, palm):
     the floor's vee, so a bubble caught under it runs out to its sides; every face of it in the
     pad has the core's draft along its pull; and the pad's rim has the shells' draft wherever
     the rim's height changes along the outline."""
-    from rimcad.molds.palm import POCKET_VEE_DEG, _rim_drafts
+    from rimcad.skins.palm import POCKET_VEE_DEG, _rim_drafts
     from rimcad.molds.palm_mold import palm_cast
 
     m = skeleton.spec.skin.mold

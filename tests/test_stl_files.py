@@ -167,7 +167,7 @@ def test_the_small_left_hands_palm_cover_keeps_a_sliver_without_the_flat_faces_s
     from rimcad.molds.artifact import make_cast
     from rimcad.molds.artifact import stl_bytes as cast_stl_bytes
     from rimcad.molds.plan import geometries
-    from rimcad.params import load_hand
+    from rimcad.sizing import load_hand
     from rimcad.skeleton import build_skeleton
 
     spec = load_hand(ROOT / "params" / "small_left_hand.yaml")

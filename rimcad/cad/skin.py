@@ -1,12 +1,12 @@
 """A sleeve skin as a B-rep: the same ruled loft of polygon sections that
-:mod:`rimcad.molds.layout` lays out, less its cavity, for the STEP file (and its exact volume).
+:mod:`rimcad.skins.sleeve` lays out, less its cavity, for the STEP file (and its exact volume).
 The molds are cut with the skin's triangle mesh (:mod:`rimcad.molds.pieces`), not this solid."""
 
 from __future__ import annotations
 
 import cadquery as cq
 
-from rimcad.molds.layout import SleeveGeometry
+from rimcad.skins.sleeve import SleeveGeometry
 
 
 def _loft(stations) -> cq.Solid:

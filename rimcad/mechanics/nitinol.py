@@ -348,3 +348,31 @@ def equal_torque_bundle(joint: str, diameter_mm: float, bend_radius_mm_: float,
         if wire_life(joint, d_n, bend_radius_mm_).life_cycles >= cycles:
             return n, d_n
     raise ValueError(f"no bundle of up to 256 wires reaches {cycles:g} cycles at ρ = {bend_radius_mm_:g} mm")
+
+
+@dataclass(frozen=True)
+class WireReport:
+    """A joint type's Nitinol return at this hand's size (Tables 3-4's method), and the fix
+    when its life falls short of section 2.2.2's 10,000 cycles."""
+
+    life: "WireLife"
+    wires: int
+    warning: str | None
+
+
+def wire_reports(spec: HandSpec) -> list[WireReport]:
+    out = []
+    for joint, life in hand_wire_lives(spec).items():
+        warning = None
+        if life.life_cycles < FATIGUE_LIFE_BAR_CYCLES:
+            d, rho = life.diameter_mm, life.bend_radius_mm
+            thin = max_diameter_for_life_mm(joint, rho)
+            n, d_n = equal_torque_bundle(joint, d, rho)
+            bundle = wire_life(joint, d_n, rho)
+            warning = (f"{joint.upper()} Nitinol life {life.life_cycles:,.0f} cycles is below "
+                       f"{FATIGUE_LIFE_BAR_CYCLES:,} (ρ {rho:.1f} mm, ε {life.strain_a2:.2%}): use a thinner "
+                       f"wire, ≤ {thin:.3f} mm (return torque × {(thin / d) ** 4:.2f}), or for the same torque a "
+                       f"bundle of {n} × {d_n:.3f} mm wires in place of each {d:g} mm wire "
+                       f"({bundle.life_cycles:,.0f} cycles)")
+        out.append(WireReport(life, WIRES_PER_JOINT[joint], warning))
+    return out

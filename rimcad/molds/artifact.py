@@ -12,7 +12,7 @@ import numpy as np
 from rimcad.atomic import atomic_path
 from rimcad.mesh.weld import stl_bytes as mesh_stl_bytes
 from rimcad.molds.checks import cavity
-from rimcad.molds.layout import SleeveGeometry
+from rimcad.skins.sleeve import SleeveGeometry
 from rimcad.molds.pieces import Piece, sleeve_mold, sleeve_skin
 from rimcad.params.schema import MeshSpec, MoldSpec
 

@@ -20,7 +20,7 @@ import manifold3d
 import numpy as np
 
 from rimcad.mesh.validity import VOLUME_TOLERANCE, Finding
-from rimcad.molds.layout import Feeder
+from rimcad.skins.sleeve import Feeder
 from rimcad.molds.pieces import feeder_solid, union
 
 # Overlap allowed between solids that only touch: what float32 vertices (STL) leave on faces

@@ -10,8 +10,8 @@ from __future__ import annotations
 import manifold3d
 import numpy as np
 
-from rimcad.molds.layout import Feeder
-from rimcad.molds.palm import PalmGeometry
+from rimcad.skins.sleeve import Feeder
+from rimcad.skins.palm import PalmGeometry
 from rimcad.molds.pieces import (
     CIRCLE_SEGMENTS,
     FEEDER_OVERLAP_MM,

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import manifold3d
 import numpy as np
 
-from rimcad.molds.layout import Feeder, SleeveGeometry
+from rimcad.skins.sleeve import Feeder, SleeveGeometry
 from rimcad.params.schema import MoldSpec
 
 CIRCLE_SEGMENTS = 48

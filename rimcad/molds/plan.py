@@ -9,8 +9,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from rimcad.molds.layout import piece_names, sleeves
-from rimcad.molds.palm import build_palm
+from rimcad.skins.sleeve import piece_names, sleeves
+from rimcad.skins.palm import build_palm
 from rimcad.params.schema import canonical_json
 
 SKIN_FOLDER = "skins"

@@ -8,15 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
+from rimcad.folder import check_files
 from rimcad.mesh.validity import Finding
 from rimcad.molds.checks import check_set, tolerance
-from rimcad.molds.layout import Feeder, piece_names
+from rimcad.skins.sleeve import Feeder, piece_names
 from rimcad.molds.plan import geometries
 
 
 def check_casts(folder: Path, skeleton, artifacts: list[dict], part_meshes: dict | None) -> list[Finding]:
-    from rimcad.check import check_files
-
     out = []
     expected = {g.name: g for g in geometries(skeleton)}
     skins = {a["name"]: a for a in artifacts if a.get("kind") == "skin"}

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from rimcad.errors import KEY_CHARS, InputError, shorten, show_value
+from rimcad.errors import InputError, show_value
 from rimcad.params import rules
 from rimcad.params.schema import (FINGER_JOINTS, FINGERS, SIDES, STATIONS, THUMB_JOINTS, THUMB_STATIONS,
                                   ActuatorSpec, AlignmentSpec, BallJointSpec, CmcSpec, FingerSpec, HandSpec,
@@ -121,52 +121,14 @@ TOP_KEYS = ("name", "side", "joints", "fingers", "thumb", "palm", "nitinol", "te
 CMC_JOINTS = ("fixed", "rolling")
 
 
-def load_hand(path: str | Path, allow_user: bool = True) -> HandSpec:
-    """Read and validate a parameter file, or a user file naming its base parameter file and
-    measurements (rimcad.params.scale; ``allow_user=False`` for a base, which must be whole).
+def load_hand(path: str | Path) -> HandSpec:
+    """Read and validate a whole parameter file (a user file, which names a base and a person's
+    measurements, is read by :func:`rimcad.sizing.load_hand`).
 
     Raises:
         InputError: the file is missing, unreadable, not YAML, or any value breaks a rule.
     """
-    file = str(path)
-    tree = read_yaml(path, "parameter file", "a readable YAML file, e.g. params/rim_hand.yaml")
-    from rimcad.params import scale  # it builds on this module
-
-    try:
-        if scale.is_user_file(tree):
-            if not allow_user:
-                raise InputError("a base must be a whole parameter set, not another user file", file=file,
-                                 key="base", allowed="a parameter file such as params/rim_hand.yaml")
-            # Its name is the user file's own name unless it gives one (a file name may hold
-            # what a folder name elsewhere cannot); checked here, before the scaling's minute.
-            if "name" in tree:
-                check_name(_Reader(file), tree, "name", "e.g. my_hand")
-            else:
-                check_name(_Reader(file), {"name": Path(file).stem}, "name", "a 'name:' key, e.g. name: my_hand")
-            return scale.load_user_hand(tree, file)
-        return parse_hand(tree, file)
-    except InputError as exc:
-        if not allow_user:
-            exc.in_base = True
-        elif getattr(exc, "in_base", False):
-            raise _base_refused(exc, file, tree) from None
-        raise
-    except OSError as exc:  # a user file's base path the file system refuses (a name too long)
-        raise InputError(f"the base cannot be read: {exc.strerror or exc}", file=file, key="base",
-                         value=tree.get("base"), allowed="a parameter file, e.g. rim_hand.yaml") from None
-
-
-def _base_refused(exc: InputError, file: str, tree: dict) -> InputError:
-    """A user file's base that is not a valid parameter set, told as the user file's mistake:
-    its ``base`` key and value, and what is wrong in the base without the base's contents (a
-    ``base: /etc/passwd`` must not print the password file)."""
-    if hasattr(exc, "unknown_under"):
-        under = exc.unknown_under
-        where = f" under its key '{shorten(under, KEY_CHARS)}'" if under else " at its top level"
-    else:
-        where = f" at its key '{shorten(exc.key, KEY_CHARS)}'" if exc.key else ""
-    return InputError(f"the base is not a valid parameter set ({exc.message}{where})", file=file, key="base",
-                      value=tree.get("base"), allowed="a whole parameter file, e.g. rim_hand.yaml")
+    return parse_hand(read_yaml(path, "parameter file", "a readable YAML file, e.g. params/rim_hand.yaml"), str(path))
 
 
 # Bounds on a parameter file (design choice: the default file is 15 kB, about 500 values and
@@ -287,7 +249,7 @@ def read_yaml(path: str | Path, what: str, allowed: str) -> object:
 
 def parse_hand(tree: object, file: str = "<parameters>", check: bool = True) -> HandSpec:
     """A parameter tree as a spec; ``check=False`` skips the rules across values (for measuring
-    a trial layout, rimcad.params.scale), never the per-value ones."""
+    a trial layout, rimcad.sizing), never the per-value ones."""
     r = _Reader(file)
     top = r.mapping(tree, "", TOP_KEYS)
     name = check_name(r, top, "name", "e.g. rim_hand")

@@ -15,13 +15,11 @@ from html import escape
 from importlib import resources
 from pathlib import Path
 
+from rimcad.folder import RENDER_DIR, REPORT_FILE, SIM_RESULTS
 from rimcad.cache import code_digest, file_sha256, reusable
-from rimcad.sim.mjcf import RENDER_DIR
 from rimcad.skeleton import Skeleton
 
-REPORT_FILE = "report.html"
 REPORT_DIR = "report"
-SIM_RESULTS = f"{RENDER_DIR}/sim_checks.json"
 
 
 def write_sim_results(folder: Path, findings) -> Path:
@@ -82,10 +80,10 @@ def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: di
     if reusable(previous, key, out_dir):
         return previous
     from rimcad.atomic import write_bytes, write_text
-    from rimcad.report import WIRE_COLUMNS, wire_rows
+    from rimcad.console import WIRE_COLUMNS, wire_rows
     from rimcad.reporting import page, views
     from rimcad.reporting.viewer import viewer_html
-    from rimcad.sim.render import png_bytes
+    from rimcad.png import png_bytes
 
     meshes = views.Meshes(out_dir, artifacts)
     hand = views.hand_pictures(skeleton, meshes)

@@ -33,22 +33,14 @@ from pathlib import Path
 
 import numpy as np
 
+from rimcad.folder import HAND_FILE, SCENE_FILE, SIM_DIR
 from rimcad.mechanics import nitinol
 from rimcad.mesh.validity import Finding
 from rimcad.sim import grip, model_test, scheme, state
-from rimcad.sim.mjcf import (
-    HAND_FILE,
-    HAND_FRICTION,
-    SCENE_FILE,
-    SIM_DIR,
-    BuildFolder,
-    hand_model,
-    read_build,
-    skin_layout,
-    tendon_routes,
-)
+from rimcad.sim.mjcf import HAND_FRICTION, BuildFolder, hand_model, read_build, skin_layout
 from rimcad.sim.scene import OBJECTS, pinch_pad_mm, rest_on_hand
 from rimcad.sim.state import equality_residuals_rad, joint_direction, set_pose
+from rimcad.skeleton.bodies import tendon_routes
 from rimcad.units import M_PER_MM
 
 # The bars, from the task that set them (the simulation's acceptance list).
@@ -179,7 +171,7 @@ def skeleton_moment_arm_m(skeleton, ray: Ray, tendon: str, key: str, q: dict[str
     return -d * M_PER_MM
 
 
-def pose_grid(ray: Ray, steps: int, cmc_steps: int) -> list[dict[str, float]]:
+def joint_grid(ray: Ray, steps: int, cmc_steps: int) -> list[dict[str, float]]:
     """Poses over the ray's ranges: ``steps`` per flexion joint, ``cmc_steps`` per CMC rotation."""
     axes = [np.linspace(*ray.ranges_rad[k], cmc_steps if k.startswith("cmc") else steps) for k in ray.keys]
     return [dict(zip(ray.keys, map(float, combo))) for combo in itertools.product(*axes)]
@@ -382,7 +374,7 @@ def check_fingertips(model, build: BuildFolder) -> list[Finding]:
     out = []
     for ray in rays(build.skeleton):
         site = model.site(f"{scheme.prefix(side)}_{ray.name}_tip").id
-        grid = pose_grid(ray, FK_GRID, CMC_GRID)
+        grid = joint_grid(ray, FK_GRID, CMC_GRID)
         worst = 0.0
         for q in grid:
             set_pose(model, data, {ray.joint(side, k): v for k, v in q.items()})
@@ -469,7 +461,7 @@ def check_excursions(model, build: BuildFolder) -> list[Finding]:
     side = build.spec.side
     out = []
     for ray in rays(build.skeleton):
-        grid = pose_grid(ray, EXCURSION_GRID, CMC_EXCURSION_GRID)
+        grid = joint_grid(ray, EXCURSION_GRID, CMC_EXCURSION_GRID)
         tendons = _ray_tendons(model, side, ray)
         tid = {t: model.tendon(scheme.tendon_name(side, ray.name, t)).id for t in tendons}
         u = {k: joint_direction(model, ray.joint(side, k)) for k in ray.keys}

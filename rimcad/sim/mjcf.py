@@ -56,26 +56,24 @@ import numpy as np
 
 from rimcad.atomic import write_text
 from rimcad.errors import InputError
-from rimcad.manifest import MANIFEST, read_manifest
+from rimcad.folder import HAND_FILE, MANIFEST, SCENE_FILE, SIM_DIR, read_manifest
 from rimcad.mechanics import nitinol
 from rimcad.params import load_hand
 from rimcad.params.schema import HandSpec
-from rimcad.sim import scheme, skin
+from rimcad.sim import scene, scheme, skin
+from rimcad.sim.scene import MOUNT
 from rimcad.sim.scheme import JOINTS
+from rimcad.sim.skin import PAD_CONTACT_BIT
+from rimcad.sim.xml import compile_text, fmt, metres, place, sub, vec
+from rimcad.skeleton.bodies import ray_of, tendon_points, tendon_routes, tip_in_distal_mm
 from rimcad.skeleton import SEGMENTS, Skeleton, build_skeleton
 from rimcad.skeleton.finger import JOINT_SEGMENTS, FingerSkeleton
-from rimcad.skeleton.frames import apply, rot_x
+from rimcad.skeleton.frames import apply
 from rimcad.skeleton.thumb import THUMB_SEGMENTS, ThumbSkeleton
 from rimcad.units import M_PER_MM
 
-HAND_FILE = "rim_hand.xml"
-CARPAL = "carpal"  # the segment name of a tendon point in the carpal block (on the palm)
 PALM_SKIN_MASS = "palm_skin_mass"
 PALM_SKIN_CLASS = "palm_skin"
-PAD_CONTACT_BIT = 2  # the contact bit of the palm pad's patches, which the objects carry too (rimcad.sim.skin)
-SCENE_FILE = "scene.xml"
-SIM_DIR = "sim"
-RENDER_DIR = "renders"  # what rimcad sim writes beside it: its pictures and its results
 
 # Design choice: 1 ms steps. The equality and limit constraints below are made as stiff as
 # MuJoCo allows at this step (time constant 2·timestep, its safe minimum); the fastest joint
@@ -128,10 +126,6 @@ DAMPING_STABILITY = 1.0
 # Damping is rounded to this many significant digits, so that the written text does not hang on
 # the last bits of a compile.
 DAMPING_DIGITS = 4
-# Design choice: the hand is mounted palm-up, its frame turned +90° about its x (distal) axis so
-# the palmar axis y is world z (up): the posture of the power-grip check (issue 5), and the
-# fingers flex upward against gravity. MuJoCo's free camera keeps z up, so the scene views well.
-MOUNT = rot_x(math.pi / 2)
 # Contact friction of the hand's surfaces (design choice): the Ecoflex 00-30 skin (section 2.1.3)
 # on the objects' aluminium. Soft silicone elastomers on smooth metal are quoted at 0.6 to 1.2 for
 # static friction; 0.8 is inside that band, and below silicone on silicone. The skins' geoms
@@ -139,9 +133,6 @@ MOUNT = rot_x(math.pi / 2)
 # it too where a part is bare (MuJoCo then takes the larger of two geoms' frictions).
 HAND_FRICTION = 0.8
 MUJOCO_SPIN_ROLL_FRICTION = (0.005, 0.0001)  # MuJoCo's defaults for torsion and rolling
-# Two points closer than this are one (a fixed ray's seat channel ends where its metacarpal's begins).
-_SAME_POINT_MM = 1e-6
-_POINT_DECIMALS = 12  # mm: tendon points are written to 9 significant digits anyway
 
 # Colours (RGBA): display only.
 PART_RGBA = (0.92, 0.90, 0.85, 1.0)
@@ -150,51 +141,6 @@ TENDON_RGBA = {"flexion": (0.85, 0.25, 0.2, 1.0), "lumbrical": (0.2, 0.45, 0.85,
 OTHER_TENDON_RGBA = (0.3, 0.7, 0.3, 1.0)  # the thumb's thenar tendons
 SITE_RGBA = (0.95, 0.75, 0.1, 1.0)
 SKIN_RGBA = (0.93, 0.74, 0.64, 0.55)
-
-
-# -- numbers --------------------------------------------------------------------------------
-
-def _m(values_mm) -> np.ndarray:
-    """mm → m: the one place rimcad.sim converts lengths."""
-    return np.asarray(values_mm, dtype=float) * M_PER_MM
-
-
-def _fmt(x: float) -> str:
-    """Deterministic, compact text for a number: 9 significant digits, no negative zero."""
-    x = float(x)
-    if not math.isfinite(x):
-        raise ValueError(f"non-finite number {x} in the model")
-    text = f"{x:.9g}"
-    return "0" if text in ("-0", "0") else text
-
-
-def _vec(values) -> str:
-    return " ".join(_fmt(v) for v in np.ravel(values))
-
-
-def _quat(transform: np.ndarray) -> np.ndarray:
-    """Rotation part of a 4×4 as a unit quaternion (w, x, y, z), w ≥ 0."""
-    r = transform[:3, :3]
-    w = math.sqrt(max(0.0, 1.0 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
-    x = math.copysign(math.sqrt(max(0.0, 1.0 + r[0, 0] - r[1, 1] - r[2, 2])) / 2, r[2, 1] - r[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1.0 - r[0, 0] + r[1, 1] - r[2, 2])) / 2, r[0, 2] - r[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1.0 - r[0, 0] - r[1, 1] + r[2, 2])) / 2, r[1, 0] - r[0, 1])
-    q = np.array([w, x, y, z])
-    return q / np.linalg.norm(q)
-
-
-def _place(el: ET.Element, transform: np.ndarray) -> None:
-    """pos (m) and, unless it is the identity, quat of a 4×4 in mm."""
-    el.set("pos", _vec(_m(transform[:3, 3])))
-    if np.abs(transform[:3, :3] - np.eye(3)).max() > 1e-12:
-        el.set("quat", _vec(_quat(transform)))
-
-
-def _sub(parent: ET.Element, tag: str, **attrs) -> ET.Element:
-    el = ET.SubElement(parent, tag)
-    for k, v in attrs.items():
-        el.set(k.rstrip("_"), v if isinstance(v, str) else _vec(v))
-    return el
 
 
 # -- reading a build folder -----------------------------------------------------------------
@@ -335,76 +281,6 @@ def _thumb_relative_pose(thumb: ThumbSkeleton, segment: str) -> np.ndarray:
     return np.linalg.inv(poses[parent]) @ poses[segment]
 
 
-def tip_in_distal_mm(ray) -> np.ndarray:
-    """The chain's fingertip point in the distal part's frame (fixed in that part)."""
-    return apply(np.linalg.inv(ray.part_poses()["distal"]), ray.tip())
-
-
-def ray_of(skeleton: Skeleton, name: str):
-    return skeleton.thumb if name == skeleton.thumb.name else skeleton.fingers[name]
-
-
-def tendon_routes(skeleton: Skeleton, ray: str) -> dict[str, list[tuple[str, str]]]:
-    """(part name, feature) along each tendon of a ray, from its exit channel in the carpal block
-    to its anchor: the skeleton's own routes (``Skeleton.tendon_routes``, which the CAD channels,
-    the path check and the bill of materials read too), under the tendon's short name. A
-    finger's starts in its seat's exit channel (across a rolling CMC that channel carries it
-    palmar of the rolling contact, so it acts on the CMC as the printed one does); the thumb's,
-    every tendon the skeleton routes, in the thenar guide."""
-    pre = f"{ray}_"
-    return {name.removeprefix(pre): list(route) for name, route in skeleton.tendon_routes().items()
-            if name.startswith(pre)}
-
-
-def _segment_of(ray, part: str) -> str:
-    """The ray's segment a part is (its body), or ``carpal`` for the carpal block (the palm)."""
-    return next((seg for seg, p in ray.parts.items() if p.name == part), CARPAL)
-
-
-def tendon_points(skeleton: Skeleton, ray: str, tendon: str) -> list[tuple[str, np.ndarray]]:
-    """(segment, point mm in that segment's body frame) along a tendon, wrist face to knot; a
-    point in the carpal block (segment ``carpal``) is given in the palm's frame, the hand frame.
-    Placed by the skeleton (``Skeleton.placed_feature``, neutral). A point equal to the one
-    before it (a fixed ray's seat channel ends where its metacarpal's begins) is dropped.
-
-    The tendon ends at the knot (the last point of the anchor channel, on the part's surface),
-    not where the channel turns toward it: both lie in the anchoring part, so the model's
-    dynamics and moment arms are the same either way, and ending at the knot makes the
-    tendon's length the length of line actually threaded through the channels.
-    """
-    r = ray_of(skeleton, ray)
-    frames = skeleton.frames()
-    out: list[tuple[str, np.ndarray]] = []
-    last = None
-    for part, feature in tendon_routes(skeleton, ray)[tendon]:
-        segment = _segment_of(r, part)
-        hand_pts, _ = skeleton.placed_feature(frames, part, feature)
-        to_body = np.linalg.inv(_segment_in_hand(r, segment))
-        for h in hand_pts:
-            here = (h, _rigid_with(r, segment))
-            # The same point twice on one rigid whole: once is enough. On two bodies that move
-            # apart, both stay (the tendon then crosses the joint between them).
-            if not (last is not None and last[1] == here[1] and np.linalg.norm(here[0] - last[0]) <= _SAME_POINT_MM):
-                # Through the hand frame and back: round off the last bits (a point on an axis stays on it).
-                out.append((segment, np.round(apply(to_body, h), _POINT_DECIMALS)))
-            last = here
-    return out
-
-
-def _rigid_with(ray, segment: str) -> str:
-    """The rigid whole a segment belongs to: the palm for the carpal block and a metacarpal fixed
-    to it (Table 2: 2nd and 3rd), else the segment itself."""
-    fixed = segment not in ray.parts or (segment == SEGMENTS[0] and getattr(ray, "cmc_radius_mm", 0) is None)
-    return "palm" if fixed else segment
-
-
-def _segment_in_hand(ray, segment: str) -> np.ndarray:
-    """A segment's neutral frame in the hand frame (the carpal block's is the hand frame)."""
-    if segment not in ray.parts:
-        return np.eye(4)
-    return ray.base @ ray.part_poses()[segment]
-
-
 @dataclass(frozen=True)
 class HandModel:
     """The written XML texts and what the checks need to know about them."""
@@ -413,56 +289,56 @@ class HandModel:
     scene_xml: str
     hinges: dict[tuple[str, str], scheme.RollingHinges]
     named: dict[str, Named]
-    keys: dict[str, "scene.Key"]  # keyframes by name: qpos and the tensions that hold it (rimcad.sim.scene)
+    keys: dict[str, scene.Key]  # keyframes by name: qpos and the tensions that hold it (rimcad.sim.scene)
 
 
 def _defaults(root: ET.Element, spec: HandSpec, named: dict[str, Named]) -> None:
     density_kg_m3 = spec.print_material.density_g_cm3 * 1000.0
     force = spec.actuator.max_tendon_force_n
-    d = _sub(root, "default")
-    top = _sub(d, "default", class_="rim_hand")
-    _sub(top, "mesh", scale=(M_PER_MM,) * 3, inertia="exact")  # STL in mm; exact: parts are watertight
-    _sub(top, "joint", axis="0 0 1")
-    _sub(top, "equality", solref=CONSTRAINT_SOLREF, solimp=CONSTRAINT_SOLIMP)
-    _sub(top, "site", size=_m([spec.tendon.diameter_mm / 2]), rgba=SITE_RGBA, group="4")
-    _sub(top, "tendon", width=_m([spec.tendon.diameter_mm / 2]))
+    d = sub(root, "default")
+    top = sub(d, "default", class_="rim_hand")
+    sub(top, "mesh", scale=(M_PER_MM,) * 3, inertia="exact")  # STL in mm; exact: parts are watertight
+    sub(top, "joint", axis="0 0 1")
+    sub(top, "equality", solref=CONSTRAINT_SOLREF, solimp=CONSTRAINT_SOLIMP)
+    sub(top, "site", size=metres([spec.tendon.diameter_mm / 2]), rgba=SITE_RGBA, group="4")
+    sub(top, "tendon", width=metres([spec.tendon.diameter_mm / 2]))
     # ctrl = tendon tension in N, 0 to stall; force = −ctrl, i.e. it only ever shortens the tendon.
-    _sub(top, "general", ctrlrange=(0.0, force), forcerange=(-force, 0.0), gainprm="-1", biastype="none")
-    vis = _sub(top, "default", class_="visual")
-    _sub(vis, "geom", type="mesh", contype="0", conaffinity="0", group="2", density="0", rgba=PART_RGBA)
-    col = _sub(top, "default", class_="collision")
-    _sub(col, "geom", type="mesh", group="3", density=_fmt(density_kg_m3), rgba=COLLISION_RGBA,
+    sub(top, "general", ctrlrange=(0.0, force), forcerange=(-force, 0.0), gainprm="-1", biastype="none")
+    vis = sub(top, "default", class_="visual")
+    sub(vis, "geom", type="mesh", contype="0", conaffinity="0", group="2", density="0", rgba=PART_RGBA)
+    col = sub(top, "default", class_="collision")
+    sub(col, "geom", type="mesh", group="3", density=fmt(density_kg_m3), rgba=COLLISION_RGBA,
          friction=(HAND_FRICTION, *MUJOCO_SPIN_ROLL_FRICTION))
     # The skins (rimcad.sim.skin): their own contact softness and friction win over the other
     # geom's (priority), their mass is given per piece (the manifest's, split by volume).
-    sk = _sub(top, "default", class_="skin")
+    sk = sub(top, "default", class_="skin")
     # Group 1, drawn by default (the parts' own hulls, group 3, are not): the skin is what one sees.
-    _sub(sk, "geom", type="mesh", group="1", priority="1", density="0", rgba=SKIN_RGBA,
+    sub(sk, "geom", type="mesh", group="1", priority="1", density="0", rgba=SKIN_RGBA,
          friction=(HAND_FRICTION, *MUJOCO_SPIN_ROLL_FRICTION))
     # The palm pad meets the objects only (contact bit 2, which only the scene's objects carry,
     # rimcad.sim.scene): its rigid patches cannot give way to the thumb and fingers folding onto
     # it as the silicone does (measured: the thumb's proximal phalanx caught on a thenar patch
     # and did not return).
-    _sub(_sub(sk, "default", class_=PALM_SKIN_CLASS), "geom", contype=str(PAD_CONTACT_BIT),
+    sub(sub(sk, "default", class_=PALM_SKIN_CLASS), "geom", contype=str(PAD_CONTACT_BIT),
          conaffinity=str(PAD_CONTACT_BIT))
-    roll = _sub(top, "default", class_="rolling")
+    roll = sub(top, "default", class_="rolling")
     # The helper hinges: free in themselves, held at ±θ/2 by their equalities.
-    _sub(roll, "joint", type="hinge", limited="false")
+    sub(roll, "joint", type="hinge", limited="false")
     for cls in dict.fromkeys(n.cls for n in named.values()):
         n = next(v for v in named.values() if v.cls == cls)
-        c = _sub(top, "default", class_=cls)
-        _sub(c, "joint", type="hinge", range=np.radians(n.range_deg), stiffness=_fmt(n.spring.stiffness_nm_per_rad),
+        c = sub(top, "default", class_=cls)
+        sub(c, "joint", type="hinge", range=np.radians(n.range_deg), stiffness=fmt(n.spring.stiffness_nm_per_rad),
              springref="0", solreflimit=CONSTRAINT_SOLREF, solimplimit=CONSTRAINT_SOLIMP)
 
 
 def _assets(root: ET.Element, build: BuildFolder) -> None:
-    asset = _sub(root, "asset")
+    asset = sub(root, "asset")
     for part in modelled_parts(build.skeleton):
-        _sub(asset, "mesh", name=part.name, class_="rim_hand", file=build.stl[part.name].name)
+        sub(asset, "mesh", name=part.name, class_="rim_hand", file=build.stl[part.name].name)
     # Skin pieces as point clouds: MuJoCo takes their convex hulls (rimcad.sim.skin).
     for piece in skin.skin_pieces(build.skeleton):
-        _sub(asset, "mesh", name=piece.name, class_="rim_hand", vertex=np.round(piece.points_mm, 6))
-    _sub(asset, "mesh", name=PALM_SKIN_MASS, class_="rim_hand", vertex=np.round(skin.palm_pad_points_mm(build.skeleton), 6))
+        sub(asset, "mesh", name=piece.name, class_="rim_hand", vertex=np.round(piece.points_mm, 6))
+    sub(asset, "mesh", name=PALM_SKIN_MASS, class_="rim_hand", vertex=np.round(skin.palm_pad_points_mm(build.skeleton), 6))
 
 
 class _Writer:
@@ -479,26 +355,26 @@ class _Writer:
         """The skin pieces on one body, each with its mass and contact softness."""
         for piece, mass_kg, contact in self.skins.get((ray, segment), []):
             cls = PALM_SKIN_CLASS if piece.skin == "palm_skin" else "skin"
-            _sub(body, "geom", name=f"{scheme.prefix(self.side)}_{piece.name}", class_=cls, mesh=piece.name,
-                 mass=_fmt(mass_kg), solref=contact.solref, solimp=contact.solimp)
+            sub(body, "geom", name=f"{scheme.prefix(self.side)}_{piece.name}", class_=cls, mesh=piece.name,
+                 mass=fmt(mass_kg), solref=contact.solref, solimp=contact.solimp)
 
     def _named(self, body: ET.Element, name: str, pos_mm, axis=None) -> None:
-        attrs = {"axis": _vec(axis)} if axis is not None else {}
-        _sub(body, "joint", name=name, class_=self.named[name].cls, pos=_m(pos_mm),
-             damping=_fmt(self.damping.get(name, 0.0)), **attrs)
+        attrs = {"axis": vec(axis)} if axis is not None else {}
+        sub(body, "joint", name=name, class_=self.named[name].cls, pos=metres(pos_mm),
+             damping=fmt(self.damping.get(name, 0.0)), **attrs)
 
     def rolling(self, body: ET.Element, ray: str, joint: str) -> None:
         anchors = self.hinges[(ray, joint)].anchors_mm
         # Order matters: MuJoCo applies a body's joints in turn (scheme.py).
         for helper, _ in scheme.HELPERS:
-            _sub(body, "joint", name=scheme.helper_name(self.side, ray, joint, helper), class_="rolling",
-                 pos=_m(anchors[helper]))
+            sub(body, "joint", name=scheme.helper_name(self.side, ray, joint, helper), class_="rolling",
+                 pos=metres(anchors[helper]))
         self._named(body, scheme.joint_name(self.side, ray, joint), anchors["named"])
 
     def ray(self, palm: ET.Element, ray: str) -> None:
         side, r = self.side, ray_of(self.skeleton, ray)
         thumb = ray == self.skeleton.thumb.name
-        _place(_sub(palm, "site", name=f"{scheme.prefix(side)}_{ray}_base"), r.base)
+        place(sub(palm, "site", name=f"{scheme.prefix(side)}_{ray}_base"), r.base)
         sites: dict[str, list] = {}
         for t in tendon_routes(self.skeleton, ray):
             for i, (seg, p) in enumerate(tendon_points(self.skeleton, ray, t)):
@@ -506,14 +382,14 @@ class _Writer:
         for seg, points in sites.items():
             if seg not in r.parts:  # in the carpal block: on the palm
                 for name, p in points:
-                    _sub(palm, "site", name=name, pos=_m(p))
+                    sub(palm, "site", name=name, pos=metres(p))
         segments = THUMB_SEGMENTS if thumb else SEGMENTS
         joint_of = ({b: j for j, (_, b) in scheme.THUMB_JOINT_SEGMENTS.items()} if thumb
                     else {b: j for j, (_, b) in JOINT_SEGMENTS.items()})
         parent = palm
         for seg in segments:
-            body = _sub(parent, "body", name=scheme.body_name(side, ray, seg))
-            _place(body, _thumb_relative_pose(r, seg) if thumb else _relative_pose(r, seg))
+            body = sub(parent, "body", name=scheme.body_name(side, ray, seg))
+            place(body, _thumb_relative_pose(r, seg) if thumb else _relative_pose(r, seg))
             if seg == segments[0] and thumb:
                 # The ball joint: three hinges about the bearing's centre, the thumb's base frame's
                 # origin, which lies base_gap behind the metacarpal's origin (ThumbSkeleton).
@@ -525,13 +401,13 @@ class _Writer:
             elif seg in joint_of:
                 self.rolling(body, ray, joint_of[seg])
             part = r.parts[seg]
-            _sub(body, "geom", name=f"{body.get('name')}_visual", class_="visual", mesh=part.name)
-            _sub(body, "geom", name=f"{body.get('name')}_collision", class_="collision", mesh=part.name)
+            sub(body, "geom", name=f"{body.get('name')}_visual", class_="visual", mesh=part.name)
+            sub(body, "geom", name=f"{body.get('name')}_collision", class_="collision", mesh=part.name)
             self.skin(body, ray, seg)
             for name, p in sites.get(seg, []):
-                _sub(body, "site", name=name, pos=_m(p))
+                sub(body, "site", name=name, pos=metres(p))
             if seg == "distal":
-                _sub(body, "site", name=f"{scheme.prefix(side)}_{ray}_tip", pos=_m(tip_in_distal_mm(r)))
+                sub(body, "site", name=f"{scheme.prefix(side)}_{ray}_tip", pos=metres(tip_in_distal_mm(r)))
             parent = body
 
 
@@ -543,7 +419,7 @@ def hand_model(build: BuildFolder) -> HandModel:
     (:data:`DAMPING_RATIO`). The scene is then compiled with it to place the objects and find
     its keyframes (rimcad.sim.scene).
     """
-    from rimcad.sim import scene, state
+    from rimcad.sim import state
 
     parts_dir = next(iter(build.stl.values())).parent
     undamped = _hand_xml(build, {}, meshdir=parts_dir)
@@ -559,16 +435,6 @@ def hand_model(build: BuildFolder) -> HandModel:
     scene_xml, keys = scene.scene(build, _hand_xml(build, damping, meshdir=parts_dir))
     return HandModel(hand_xml, scene_xml, rolling_joints(build.skeleton), named_joints(build.spec, build.skeleton),
                      keys)
-
-
-def compile_text(hand_xml: str, scene_xml: str | None = None):
-    """Compile a hand's XML text whose meshdir is absolute, alone or included by a scene's
-    (imports MuJoCo)."""
-    import mujoco
-
-    if scene_xml is None:
-        return mujoco.MjModel.from_xml_string(hand_xml)
-    return mujoco.MjModel.from_xml_string(scene_xml, assets={HAND_FILE: hand_xml.encode()})
 
 
 def _hand_xml(build: BuildFolder, damping: dict[str, float], meshdir: Path | None = None) -> str:
@@ -587,67 +453,67 @@ def _hand_xml(build: BuildFolder, damping: dict[str, float], meshdir: Path | Non
                                   for n in {v.cls: v for v in named.values()}.values()) + " "))
     sim_dir = build.sim_dir.resolve()
     parts_dir = next(iter(build.stl.values())).parent
-    _sub(root, "compiler", angle="radian", autolimits="true",
+    sub(root, "compiler", angle="radian", autolimits="true",
          meshdir=str(meshdir) if meshdir is not None else Path(os.path.relpath(parts_dir, sim_dir)).as_posix())
-    option = _sub(root, "option", timestep=_fmt(TIMESTEP_S), integrator=INTEGRATOR, cone=CONE,
-                  impratio=_fmt(IMPRATIO), noslip_iterations=str(NOSLIP_ITERATIONS))
-    _sub(option, "flag", eulerdamp="disable")
+    option = sub(root, "option", timestep=fmt(TIMESTEP_S), integrator=INTEGRATOR, cone=CONE,
+                  impratio=fmt(IMPRATIO), noslip_iterations=str(NOSLIP_ITERATIONS))
+    sub(option, "flag", eulerdamp="disable")
     _defaults(root, spec, named)
     _assets(root, build)
-    world = _sub(root, "worldbody")
+    world = sub(root, "worldbody")
     # The palm: a fixed root carrying the carpal block (laid out in the hand frame), mounted
     # palm-up (MOUNT).
-    palm = _sub(world, "body", name=scheme.palm_name(side), childclass="rim_hand")
-    _place(palm, MOUNT)
+    palm = sub(world, "body", name=scheme.palm_name(side), childclass="rim_hand")
+    place(palm, MOUNT)
     carpal = skeleton.carpal
     for cls in ("visual", "collision"):
-        _sub(palm, "geom", name=f"{palm.get('name')}_{carpal.name}_{cls}", class_=cls, mesh=carpal.name)
+        sub(palm, "geom", name=f"{palm.get('name')}_{carpal.name}_{cls}", class_=cls, mesh=carpal.name)
     pieces = skin_layout(build)
     writer = _Writer(spec, skeleton, named, hinges, damping, pieces)
     writer.skin(palm, "palm", "carpal")
     # The palm skin's mass, on the palm (rimcad.sim.skin): a hull of the whole pad that touches nothing.
-    _sub(palm, "geom", name=f"{palm.get('name')}_{PALM_SKIN_MASS}", class_="visual", mesh=PALM_SKIN_MASS,
-         mass=_fmt(build.skins["palm_skin"]["mass_g"] * 1e-3), group="4")
+    sub(palm, "geom", name=f"{palm.get('name')}_{PALM_SKIN_MASS}", class_="visual", mesh=PALM_SKIN_MASS,
+         mass=fmt(build.skins["palm_skin"]["mass_g"] * 1e-3), group="4")
     rays = [*skeleton.fingers, skeleton.thumb.name]
     for ray in rays:
         writer.ray(palm, ray)
 
-    contact = _sub(root, "contact")
+    contact = sub(root, "contact")
     for (ray, joint) in hinges:
         # Rolling neighbours touch by design; A is B's parent, so MuJoCo's parent filter already
         # drops the pair: the exclude states it and survives a model that disables that filter.
         a, b = _joint_bodies(skeleton, ray, joint)
-        _sub(contact, "exclude", body1=a, body2=b)
+        sub(contact, "exclude", body1=a, body2=b)
     # The thumb's metacarpal turns in the bearing seated in the carpal block (the palm).
-    _sub(contact, "exclude", body1=scheme.palm_name(side),
+    sub(contact, "exclude", body1=scheme.palm_name(side),
          body2=scheme.body_name(side, skeleton.thumb.name, THUMB_SEGMENTS[0]))
     # The palm skin is one piece of silicone over several bones: its patches do not collide.
     padded = sorted({r for (r, _), v in pieces.items() if v and v[0][0].skin == "palm_skin" and r != "palm"})
     for i, a in enumerate(padded):
         for b in padded[i + 1:]:
-            _sub(contact, "exclude", body1=scheme.body_name(side, a, "metacarpal"),
+            sub(contact, "exclude", body1=scheme.body_name(side, a, "metacarpal"),
                  body2=scheme.body_name(side, b, "metacarpal"))
 
-    eq = _sub(root, "equality")
+    eq = sub(root, "equality")
     for (ray, joint) in hinges:
         for helper, ratio in scheme.HELPERS:
             name = scheme.helper_name(side, ray, joint, helper)
-            _sub(eq, "joint", name=name, class_="rim_hand", joint1=name, joint2=scheme.joint_name(side, ray, joint),
+            sub(eq, "joint", name=name, class_="rim_hand", joint1=name, joint2=scheme.joint_name(side, ray, joint),
                  polycoef=(0.0, ratio, 0.0, 0.0, 0.0))
     for finger in skeleton.fingers.values():
-        _sub(eq, "joint", name=f"{scheme.joint_name(side, finger.name, 'dip')}_coupling", class_="rim_hand",
+        sub(eq, "joint", name=f"{scheme.joint_name(side, finger.name, 'dip')}_coupling", class_="rim_hand",
              joint1=scheme.joint_name(side, finger.name, "dip"), joint2=scheme.joint_name(side, finger.name, "pip"),
              polycoef=(0.0, finger.dip_per_pip, 0.0, 0.0, 0.0))
 
-    tendon = _sub(root, "tendon")
-    actuator = _sub(root, "actuator")
+    tendon = sub(root, "tendon")
+    actuator = sub(root, "actuator")
     for ray in rays:
         for t in tendon_routes(skeleton, ray):
             name = scheme.tendon_name(side, ray, t)
-            sp = _sub(tendon, "spatial", name=name, class_="rim_hand", rgba=TENDON_RGBA.get(t, OTHER_TENDON_RGBA))
+            sp = sub(tendon, "spatial", name=name, class_="rim_hand", rgba=TENDON_RGBA.get(t, OTHER_TENDON_RGBA))
             for i in range(len(tendon_points(skeleton, ray, t))):
-                _sub(sp, "site", site=f"{name}_{i}")
-            _sub(actuator, "general", name=name, class_="rim_hand", tendon=name)
+                sub(sp, "site", site=f"{name}_{i}")
+            sub(actuator, "general", name=name, class_="rim_hand", tendon=name)
 
     ET.indent(root, space="  ")
     return ET.tostring(root, encoding="unicode") + "\n"
@@ -656,9 +522,7 @@ def _hand_xml(build: BuildFolder, damping: dict[str, float], meshdir: Path | Non
 def skin_layout(build: BuildFolder) -> dict[tuple[str, str], list]:
     """(ray, segment) → [(skin piece, mass kg, contact)]: every skin piece on the body it covers,
     a sleeve's manifest mass split by its pieces' volumes (rimcad.sim.skin)."""
-    from rimcad.sim.scene import CAN, OBJECTS
-
-    can = next(o for o in OBJECTS if o.name == CAN)
+    can = next(o for o in scene.OBJECTS if o.name == scene.CAN)
     pieces = skin.skin_pieces(build.skeleton)
     volume = {}
     for p in pieces:

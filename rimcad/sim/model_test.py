@@ -23,7 +23,7 @@ import numpy as np
 
 from rimcad.mesh.validity import Finding
 from rimcad.sim import state
-from rimcad.sim.mjcf import SIM_DIR
+from rimcad.folder import SIM_DIR
 
 # The bars (the model test's acceptance list): a key held for 1 s moves no hinge more than 1°
 # and no object more than 2 mm; 1 s of noise, no warning of any kind.

@@ -11,14 +11,13 @@ where Debian's ``libosmesa6`` is installed).
 from __future__ import annotations
 
 import os
-import struct
 import subprocess
 import sys
-import zlib
 from pathlib import Path
 
+from rimcad.folder import RENDER_DIR, SCENE_FILE
 from rimcad.mesh.validity import Finding
-from rimcad.sim.mjcf import RENDER_DIR
+from rimcad.png import png_bytes
 
 GL_DEFAULT = "egl"
 # Design choices, display only: picture size, and the free camera's distance as a fraction of
@@ -29,18 +28,6 @@ HAND_DISTANCE = 0.5
 CAN_VIEW = {"azimuth": 90.0, "elevation": -20.0, "distance": 0.45}
 HOLDING = "holding_can"
 _TIMEOUT_S = 300
-
-
-def png_bytes(rgb) -> bytes:
-    """An 8-bit RGB image (h × w × 3 array) as PNG bytes, deterministically (zlib level 9)."""
-    h, w, _ = rgb.shape
-    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
-
-    def chunk(tag: bytes, body: bytes) -> bytes:
-        return struct.pack(">I", len(body)) + tag + body + struct.pack(">I", zlib.crc32(tag + body) & 0xFFFFFFFF)
-
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
 
 
 def render(build_dir: Path) -> list[Finding]:
@@ -66,7 +53,7 @@ def _draw(build_dir: Path) -> list[Path]:
 
     from rimcad.atomic import write_bytes
     from rimcad.sim import grip, scheme
-    from rimcad.sim.mjcf import SCENE_FILE, read_build
+    from rimcad.sim.mjcf import read_build
     from rimcad.sim.scene import OBJECTS
 
     build = read_build(build_dir)

@@ -1,6 +1,6 @@
 """The silicone skins in the model: where each piece sits, what it weighs, how soft its contact is.
 
-The skins are the build's own (rimcad.molds.layout for the sleeves, rimcad.molds.palm for the
+The skins are the build's own (rimcad.skins.sleeve for the sleeves, rimcad.skins.palm for the
 palm pad: the same numbers the STL files and the manifest's ``frame`` come from). MuJoCo cannot
 bend a mesh, so each skin is cut into rigid pieces, each riding on the body it covers:
 
@@ -45,7 +45,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rimcad.skeleton.bodies import ray_of, segment_in_hand
 from rimcad.units import M_PER_MM
+
+# The contact bit of the palm pad's patches, which the test objects carry too (rimcad.sim.scene):
+# the pad touches what is held, not the hand's own parts.
+PAD_CONTACT_BIT = 2
 
 # The skin is pressed by a tenth of its thickness when its contact area is taken (see above).
 REFERENCE_INDENTATION = 0.1
@@ -117,7 +122,6 @@ def sleeve_volume_mm3(sleeve, x0: float, x1: float) -> float:
 
 
 def _sleeve_pieces(skeleton, sleeve) -> list[SkinPiece]:
-    from rimcad.sim.mjcf import _segment_in_hand, ray_of  # the writer's own placement of segments
 
     ray = ray_of(skeleton, sleeve.ray)
     segments = ("proximal", "middle", "distal") if sleeve.ray != skeleton.thumb.name else ("proximal", "distal")
@@ -129,7 +133,7 @@ def _sleeve_pieces(skeleton, sleeve) -> list[SkinPiece]:
         xs = [a] + [s for s, _ in sleeve.outer if a < s < b] + [b]
         pts = np.vstack([np.column_stack([np.full(len(p), x), p[:, 1], p[:, 0]]) for x in xs
                          for p in [_outer_at(sleeve, x)]])
-        to_body = np.linalg.inv(_segment_in_hand(ray, seg)) @ frame
+        to_body = np.linalg.inv(segment_in_hand(ray, seg)) @ frame
         body_pts = pts @ to_body[:3, :3].T + to_body[:3, 3]
         width = float(2 * np.abs(pts[:, 2]).max())
         out.append(SkinPiece(f"{sleeve.name}_{seg}", sleeve.name, sleeve.ray, seg, body_pts,
@@ -193,7 +197,7 @@ _PADS: dict[str, object] = {}
 
 
 def _pad(skeleton):
-    from rimcad.molds.palm import build_palm
+    from rimcad.skins.palm import build_palm
 
     key = skeleton.spec.sha256()
     if key not in _PADS:
@@ -204,7 +208,7 @@ def _pad(skeleton):
 
 def skin_pieces(skeleton) -> tuple[SkinPiece, ...]:
     """Every skin piece of the hand, sleeves first."""
-    from rimcad.molds.layout import sleeves
+    from rimcad.skins.sleeve import sleeves
 
     pieces = [p for s in sleeves(skeleton) for p in _sleeve_pieces(skeleton, s)]
     return tuple(pieces + _palm_pieces(skeleton, _pad(skeleton)))

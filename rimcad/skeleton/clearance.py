@@ -1,6 +1,6 @@
 """Neighbouring rays keep clear of each other over the range of motion, before anything is drawn.
 
-A hand narrower than its base sets its rays closer together (rimcad.params.scale); how close
+A hand narrower than its base sets its rays closer together (rimcad.sizing); how close
 they may come is decided here, on the skeleton, so that a guard rail found by bisection is the
 design's own limit and `rimcad check`'s mesh test (rimcad.mesh.interference) agrees with it.
 
@@ -8,7 +8,7 @@ Each part is bounded by a convex hull that holds all of it: its sections (width 
 linear between the stations) over the body, the rolling ends' arcs (with the alignment tongue's
 band), the hard-stop lugs. Two parts whose hulls, each grown by half the clearance, share no
 point cannot touch; whether they do is one small linear program (a point inside both). The
-poses are the mesh check's own grid (rimcad.mesh.interference.pose_grid). The hulls hold the
+poses are the mesh check's own grid (rimcad.skeleton.poses.pose_grid). The hulls hold the
 parts, never the other way, so this refuses a little more than the meshes would: a hand it
 passes, the mesh check passes.
 """
@@ -21,6 +21,7 @@ import numpy as np
 
 from rimcad.errors import InputError
 from rimcad.skeleton.parts import PartGeometry
+from rimcad.skeleton.poses import pose_grid
 
 class ClearanceError(InputError):
     """Two parts come too close: which, and at what pose (``where``)."""
@@ -120,8 +121,6 @@ def check_clearance(skeleton, poses: list | None = None, skip: frozenset = froze
         skip: pairs of rays (frozensets of ray names, ``thumb`` for the thumb) not checked.
         only: if given, the only pairs of rays checked.
     """
-    from rimcad.mesh.interference import pose_grid
-
     spec = skeleton.spec
     gap = spec.alignment.clearance_mm
     geoms = {}

@@ -1,17 +1,40 @@
-"""The build folder's manifest: its file name, and reading one back without trusting it.
+"""The build folder: where each file lives, and reading its manifest back without trusting it.
 
-rimcad build writes it; rimcad check and rimcad sim read it, from folders that may be damaged
-or hostile, so reading checks its shape and that every path it names stays in the folder.
+This is the contract other tools rely on (DESIGN.md): an output root holds ``out/<hand>/`` and
+``molds/<hand>/``; a hand's folder holds its manifest, the resolved parameters, ``parts/``,
+``assembly/``, ``plates/``, ``sim/`` and the report. rimcad build writes it; rimcad check and
+rimcad sim read it, from folders that may be damaged or hostile, so reading checks the
+manifest's shape and that every path it names stays in the folder.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 
 from rimcad.errors import shorten
 
+OUT_DIR = "out"  # the output root's folder of hands: out/<hand>/
+MOLDS_DIR = "molds"  # and of their mold sets and skins: molds/<hand>/
 MANIFEST = "manifest.json"
+PARAMS_FILE = "params.resolved.yaml"
+PARTS_DIR = "parts"
+ASSEMBLY_DIR = "assembly"
+PLATES_DIR = "plates"
+BOM_FILE = "bom.csv"
+REPORT_FILE = "report.html"
+SIM_DIR = "sim"
+HAND_FILE = "rim_hand.xml"  # in sim/: the hand's MJCF; scene.xml includes it
+SCENE_FILE = "scene.xml"
+RENDER_DIR = "renders"  # what rimcad sim writes beside sim/: its pictures and its results
+SIM_RESULTS = f"{RENDER_DIR}/sim_checks.json"
+
+
+def output_dirs(root: str | Path | None, hand: str) -> tuple[Path, Path]:
+    """A hand's folder and its molds' folder under the output root (default: here)."""
+    base = Path(root) if root is not None else Path.cwd()
+    return base / OUT_DIR / hand, base / MOLDS_DIR / hand
 
 
 # A failed row's detail, cut to this (a garbage file's error can quote megabytes of it).
@@ -86,3 +109,30 @@ def _artifact_shape(entry: object) -> str | None:
     if not isinstance(entry.get("sha256", {}), dict):
         return f"{entry['name']}: its sha256 is {shorten(repr(entry['sha256']), 60)}, a map expected"
     return None
+
+
+def check_files(folder: Path, name: str, entry: dict):
+    """An artifact's files against the manifest's hashes, and its STL's validity. Returns the
+    findings and the STL as a Manifold when the mesh is itself sound (it then takes part in the
+    geometric checks even if it disagrees with the manifest, which is reported on its own)."""
+    from rimcad.mesh.validity import Finding, check_mesh, load_stl, to_manifold  # as read_manifest
+
+    out = []
+    for fmt, rel in entry["files"].items():
+        f = folder / rel
+        if not f.is_file():
+            out.append(Finding(name, f"{fmt} file present", False, f"{rel} is missing"))
+            continue
+        digest = hashlib.sha256(f.read_bytes()).hexdigest()
+        out.append(Finding(name, f"{fmt} file unchanged", digest == entry.get("sha256", {}).get(fmt),
+                           f"{rel} matches the manifest's sha256"))
+    stl = folder / entry["files"].get("stl", "")
+    if not stl.is_file():
+        return out, None
+    try:
+        mesh = load_stl(stl)
+    except Exception as exc:  # noqa: BLE001 -- a truncated or garbage file, whatever trimesh makes of it
+        return out + [Finding(name, "stl readable", False, shorten(f"{entry['files']['stl']}: {exc}", DETAIL_CHARS))], None
+    found = check_mesh(name, mesh, entry.get("volume_mm3"))
+    sound = all(x.ok for x in found if x.check in ("watertight", "manifold3d accepts", "one shell"))
+    return out + found, to_manifold(mesh) if sound else None

@@ -1,4 +1,4 @@
-"""What a person sees: build progress and the summary table."""
+"""The console: build progress and the summary table, what a person sees while a hand is made."""
 
 from __future__ import annotations
 
@@ -88,7 +88,7 @@ def wire_rows(spec) -> tuple[list[tuple[str, ...]], list[str], list[str]]:
     """Each joint's Nitinol return at this hand's size (Tables 3-4's method) as table rows
     (:data:`WIRE_COLUMNS`), the notes, and a warning with the fix for any joint below the
     10,000-cycle bar: the build summary's table and the report's are these rows."""
-    from rimcad.params.scale import wire_reports
+    from rimcad.mechanics.nitinol import wire_reports
 
     reports = wire_reports(spec)
     rows = []
