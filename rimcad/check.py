@@ -107,7 +107,7 @@ def _parts_and_hand(report: Report, folder: Path, manifest: dict, artifacts: lis
 
 
 def _casts(report: Report, folder: Path, manifest: dict, artifacts: list[dict], skeleton) -> None:
-    from rimcad.molds.report import check_casts
+    from rimcad.molds.checks import check_casts
 
     expected = {p.name for p in skeleton.parts()}
     meshes = report.meshes

@@ -23,9 +23,11 @@ import pytest
 from rimcad.errors import InputError
 from rimcad.mechanics import nitinol
 from rimcad.sim import checks as simchecks
-from rimcad.sim import grip, run_checks, scene, scheme, state, write_sim
+from rimcad.sim import grip, run_checks, scene, state, write_sim
 from rimcad.folder import HAND_FILE, SCENE_FILE
+from rimcad.sim.hinges import HELPERS, cmc_hinges, relative_pose, rolling_hinges, thumb_hinges, thumb_relative_pose
 from rimcad.sim.mjcf import read_build
+from rimcad.sim.objects import CAN, OBJECTS, object_named
 from rimcad.sim.scene import MOUNT
 from rimcad.skeleton.bodies import tendon_points
 
@@ -183,7 +185,7 @@ def test_names_ranges_and_springs_follow_the_contract(model, build):
 
     def rolling(name):
         jid = model.joint(name).id
-        for helper, ratio in scheme.HELPERS:
+        for helper, ratio in HELPERS:
             eq = model.eq(f"{name}_{helper}")
             assert model.eq_obj1id[eq.id] == model.joint(f"{name}_{helper}").id
             assert model.eq_obj2id[eq.id] == jid
@@ -310,16 +312,16 @@ def test_keyframes(model, build):
 def test_objects_are_the_papers_and_clear_of_the_hand(model):
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    sizes = {o.name: o for o in scene.OBJECTS}
+    sizes = {o.name: o for o in OBJECTS}
     assert (sizes["can"].diameter_mm, sizes["can"].height_mm) == (64.0, 80.0)
     assert (sizes["cylinder"].diameter_mm, sizes["cylinder"].height_mm) == (65.0, 120.0)
     assert sizes["ball"].diameter_mm == 70.0
-    for o in scene.OBJECTS:
+    for o in OBJECTS:
         g = model.geom(o.name)
         assert model.body_mass[g.bodyid[0]] == pytest.approx(o.mass_kg)
         assert model.geom_size[g.id][0] * 1000 == pytest.approx(o.diameter_mm / 2)
     hand = [g for g in range(model.ngeom) if model.geom_contype[g] and model.body(model.geom_bodyid[g]).name.startswith("rh_")]
-    for o in scene.OBJECTS:
+    for o in OBJECTS:
         gap = min(mujoco.mj_geomDistance(model, data, model.geom(o.name).id, g, 1.0, None) for g in hand) * 1000
         assert gap >= (scene.REST_GAP_MM - 0.02 if o.name == "can" else scene.PARK_GAP_MM / 2), o.name
         if o.name == "can":
@@ -330,20 +332,20 @@ def test_rolling_hinges_reproduce_the_skeletons_joint(build):
     """The three hinges of each joint give joint_transform exactly, at any angle."""
     for finger in build.skeleton.fingers.values():
         for j in ("mcp", "pip", "dip"):
-            h = scheme.rolling_hinges(finger, j)
+            h = rolling_hinges(finger, j)
             for theta in np.radians([-20, 5, 45, 89, 110]):
-                want = np.linalg.inv(h.rest) @ scheme.relative_pose(finger, j, theta)
+                want = np.linalg.inv(h.rest) @ relative_pose(finger, j, theta)
                 assert h.local_transform(theta) == pytest.approx(want, abs=1e-9)
         if finger.cmc_radius_mm is not None:
-            h = scheme.cmc_hinges(finger)
+            h = cmc_hinges(finger)
             for theta in np.radians([-5, 5, 30, 44]):
                 want = np.linalg.inv(h.rest) @ finger.part_poses(0.0, 0.0, theta)["metacarpal"]
                 assert h.local_transform(theta) == pytest.approx(want, abs=1e-9)
     thumb = build.skeleton.thumb
     for j in ("mcp", "ip"):
-        h = scheme.thumb_hinges(thumb, j)
+        h = thumb_hinges(thumb, j)
         for theta in np.radians([-20, 5, 45, 80]):
-            want = np.linalg.inv(h.rest) @ scheme.thumb_relative_pose(thumb, j, theta)
+            want = np.linalg.inv(h.rest) @ thumb_relative_pose(thumb, j, theta)
             assert h.local_transform(theta) == pytest.approx(want, abs=1e-9)
 
 
@@ -530,7 +532,7 @@ def test_skin_contact_is_the_parameters_modulus_over_its_thickness(model, build)
     assert c.solref == pytest.approx((math.sqrt(0.257 / c.stiffness_n_per_m), 1.0))
     assert skin.skin_contact(2.0, 18.0, 4 * 68.9, 0.257, 32.0, 0.001).solref[0] == pytest.approx(c.solref[0] / 2)
     E = build.spec.skin_material.modulus_kpa
-    can = next(o for o in scene.OBJECTS if o.name == grip.CAN)
+    can = object_named(CAN)
     pieces = [p for v in skin_layout(build).values() for p, _, _ in v]
     assert len(pieces) > 20
     for p in pieces:

@@ -131,7 +131,7 @@ def test_the_build_writes_every_skin_and_mold_set(built):
 
 def test_check_passes_on_the_casts_and_the_skins_fit(built, skeleton):
     from rimcad.check import check_files
-    from rimcad.molds.report import check_casts
+    from rimcad.molds.checks import check_casts
 
     artifacts = json.loads((built.out_dir / "manifest.json").read_text())["artifacts"]
     meshes = {a["name"]: check_files(built.out_dir, a["name"], a)[1] for a in artifacts if a["kind"] == "part"}
@@ -149,7 +149,7 @@ def test_an_interference_fit_grips_and_a_tight_skin_is_caught(built, skeleton):
     from rimcad.check import check_files
     from rimcad.skins.sleeve import build_sleeve
     from rimcad.molds.pieces import sleeve_skin
-    from rimcad.molds.report import fit
+    from rimcad.molds.checks import fit
 
     artifacts = json.loads((built.out_dir / "manifest.json").read_text())["artifacts"]
     meshes = {a["name"]: check_files(built.out_dir, a["name"], a)[1] for a in artifacts if a["kind"] == "part"}

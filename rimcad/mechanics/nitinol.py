@@ -57,11 +57,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from rimcad import data
-from rimcad.params.schema import HandSpec
+from rimcad.params.schema import FINGER_JOINTS, HandSpec
 from rimcad.units import M_PER_MM
 
 TABLE = "table3_4_nitinol"
-JOINTS = ("dip", "pip", "mcp")
+TABLE_JOINTS = FINGER_JOINTS[::-1]  # Table 3's rows, distal first
 
 # Section 2.2.2: "all joints of the RIM Hand achieve fatigue lives exceeding 10,000 cycles".
 FATIGUE_LIFE_BAR_CYCLES = 10_000
@@ -326,7 +326,7 @@ def wire_life(joint: str, diameter_mm: float, bend_radius_mm_: float) -> WireLif
 
 def hand_wire_lives(spec: HandSpec) -> dict[str, WireLife]:
     """Every finger joint type's wire (Tables 3-4 cover DIP, PIP, MCP) at its bend radius."""
-    return {j: wire_life(j, spec.nitinol.diameter_mm, bend_radius_mm(spec, j)) for j in JOINTS}
+    return {j: wire_life(j, spec.nitinol.diameter_mm, bend_radius_mm(spec, j)) for j in TABLE_JOINTS}
 
 
 def max_diameter_for_life_mm(joint: str, bend_radius_mm_: float, cycles: float = FATIGUE_LIFE_BAR_CYCLES) -> float:

@@ -17,6 +17,7 @@ from rimcad.skeleton.parts import Feature, Groove, PartGeometry
 
 PROBE_FRACTION = 0.3  # probe radius over the feature's radius: far from the wall's facets
 PROBE_PAST_OPEN_END_MM = 0.5  # the CAD cut breaks out 1.5 mm past an open end
+# A channel, groove or tendon path is open while the part fills less of it than this (mm³).
 BLOCKED_MM3 = 1e-3
 _SEGMENTS = 12
 

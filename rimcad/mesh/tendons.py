@@ -18,11 +18,10 @@ import manifold3d
 import numpy as np
 
 from rimcad.mesh.channels import probe
+from rimcad.mesh.channels import BLOCKED_MM3
 from rimcad.mesh.interference import box_corners, boxes_meet
 from rimcad.mesh.validity import Finding
 from rimcad.skeleton import Skeleton
-
-BLOCKED_MM3 = 1e-3
 # A span's ends sit on the parts' surfaces at the channel mouths; the probe stops this short of
 # them so it measures the span, not the mouth's rim.
 END_TRIM_MM = 0.3

@@ -10,18 +10,25 @@
 
 The skin is taken as rigid, the strictest reading: Ecoflex would stretch over a small undercut,
 but a mold that needs it tears thin walls and wears.
+
+:func:`check_casts` is the casting part of `rimcad check`: every skin and mold piece a sound mesh
+matching the manifest, every mold set castable, and every skin fitting its skeleton in the
+neutral pose (:func:`fit`).
 """
 
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 import manifold3d
 import numpy as np
 
+from rimcad.folder import check_files
 from rimcad.mesh.validity import VOLUME_TOLERANCE, Finding
-from rimcad.skins.sleeve import Feeder
 from rimcad.molds.pieces import feeder_solid, union
+from rimcad.molds.plan import geometries
+from rimcad.skins.sleeve import Feeder, piece_names
 
 # Overlap allowed between solids that only touch: what float32 vertices (STL) leave on faces
 # that coincide, as a fraction of the skin's volume, and never less than OVERLAP_MIN_MM3.
@@ -210,3 +217,62 @@ def check_set(name: str, skin, pieces: dict[str, tuple[manifold3d.Manifold, tupl
                        f"sprue and vents hold {overfill:.0f} mm³ more"))
     out += pull_free(skin, pieces, feeders, name)
     return out
+
+
+def check_casts(folder: Path, skeleton, artifacts: list[dict], part_meshes: dict | None) -> list[Finding]:
+    out = []
+    expected = {g.name: g for g in geometries(skeleton)}
+    skins = {a["name"]: a for a in artifacts if a.get("kind") == "skin"}
+    molds = [a for a in artifacts if a.get("kind") == "mold"]
+    missing = sorted(set(expected) - set(skins))
+    out.append(Finding("manifest", "every skin listed", not missing,
+                       f"{len(skins)} of {len(expected)} skins" + (f"; missing {missing}" if missing else "")))
+    for name, entry in skins.items():
+        found, skin = check_files(folder, name, entry)
+        out += found
+        mine = [m for m in molds if m.get("casts") == name]
+        want = set(piece_names(expected[name]).values()) if name in expected else set()
+        listed = {m["name"] for m in mine}
+        out.append(Finding(name, "every mold piece listed", want <= listed,
+                           f"{len(listed & want)} of {len(want)} pieces"))
+        pieces = {}
+        for m in mine:
+            found, solid = check_files(folder, m["name"], m)
+            out += found
+            pull = np.asarray(m.get("pull", (0, 0, 0)), float)
+            out.append(Finding(m["name"], "pull is a unit vector", bool(abs(np.linalg.norm(pull) - 1) < 1e-9),
+                               f"{tuple(float(c) for c in pull)}"))
+            if solid is not None:
+                pieces[m["name"]] = (solid, tuple(pull))
+        if skin is None or set(pieces) != listed or not pieces:
+            out.append(Finding(name, "mold set castable", False, "skipped: the skin or a piece is missing or invalid"))
+            continue
+        feeders = {(f["kind"], tuple(f["start"]), tuple(f["end"]), f["diameter_mm"])
+                   for m in mine for f in m.get("feeders", [])}
+        out += check_set(name, skin, pieces, [Feeder(*f) for f in sorted(feeders)])
+        if part_meshes is not None:
+            out += fit(name, skin, np.asarray(entry["frame"]), float(entry["fit_mm"]), skeleton, part_meshes)
+    return out
+
+
+def fit(name: str, skin, frame: np.ndarray, fit_mm: float, skeleton, part_meshes: dict) -> list[Finding]:
+    """The skin placed on the neutral hand: with a clearance it meets no part; with an
+    interference it overlaps the parts it grips (and only by about the interference)."""
+    placed = skin.transform(frame[:3, :])
+    tol = tolerance(skin)
+    lo, hi = np.asarray(placed.bounding_box()).reshape(2, 3)
+    overlap, touched = 0.0, []
+    for part, t in skeleton.frames().items():
+        solid = part_meshes[part].transform(np.asarray(t)[:3, :])
+        plo, phi = np.asarray(solid.bounding_box()).reshape(2, 3)
+        if np.any(plo > hi) or np.any(phi < lo):
+            continue
+        v = (solid ^ placed).volume()
+        if v > tol:
+            overlap += v
+            touched.append(part)
+    if fit_mm >= 0:
+        return [Finding(name, "skin fits the skeleton", not touched,
+                        f"clearance {fit_mm:g} mm: overlap {overlap:.3f} mm³" + (f" with {touched}" if touched else ""))]
+    return [Finding(name, "skin fits the skeleton", bool(touched),
+                    f"interference {-fit_mm:g} mm: grips {touched}, overlap {overlap:.1f} mm³")]

@@ -30,7 +30,7 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; } .fail { color:
 #viewer { border: 1px solid #ccc; cursor: grab; } .note { color: #555; font-size: 13px; }
 """
 
-# Records load results on the page (read by tests/test_report.py in headless Chromium).
+# Records load results on the page (read by tests/test_reporting.py in headless Chromium).
 PROBE = """
 (function () {
   "use strict";

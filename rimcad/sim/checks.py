@@ -35,10 +35,12 @@ import numpy as np
 
 from rimcad.folder import HAND_FILE, SCENE_FILE, SIM_DIR
 from rimcad.mechanics import nitinol
+from rimcad.params.schema import THUMB_JOINTS
 from rimcad.mesh.validity import Finding
 from rimcad.sim import grip, model_test, scheme, state
 from rimcad.sim.mjcf import HAND_FRICTION, BuildFolder, hand_model, read_build, skin_layout
-from rimcad.sim.scene import OBJECTS, pinch_pad_mm, rest_on_hand
+from rimcad.sim.objects import CAN, OBJECTS, object_named
+from rimcad.sim.scene import pinch_pad_mm, rest_on_hand
 from rimcad.sim.state import equality_residuals_rad, joint_direction, set_pose
 from rimcad.skeleton.bodies import tendon_routes
 from rimcad.units import M_PER_MM
@@ -140,9 +142,9 @@ def rays(skeleton) -> list[Ray]:
         out.append(Ray(f.name, f, keys, rng, {"flexion": "pip", "lumbrical": "mcp"},
                        {"lumbrical": ("pip", "dip")}, keys + ("dip",)))
     t = skeleton.thumb
-    keys = tuple(f"cmc_{a}" for a, _ in scheme.CMC_AXES) + scheme.THUMB_JOINTS
+    keys = tuple(f"cmc_{a}" for a, _ in scheme.CMC_AXES) + THUMB_JOINTS
     rng = {f"cmc_{a}": (-math.radians(t.cmc_limits_deg[a]), math.radians(t.cmc_limits_deg[a])) for a, _ in scheme.CMC_AXES}
-    rng.update({j: tuple(np.radians(t.rom_deg[j])) for j in scheme.THUMB_JOINTS})
+    rng.update({j: tuple(np.radians(t.rom_deg[j])) for j in THUMB_JOINTS})
     # The thumb's flexion tendon ends in the distal phalanx (IP), its lumbrical in the proximal
     # one (MCP); each thenar tendon must turn the CMC 1 as the skeleton's moment arms about the
     # ball joint say (:func:`thenar_reach`).
@@ -499,7 +501,7 @@ def ball_in_palm(model, side: str) -> np.ndarray:
     in its place in the palm, resting on the hand (section 4.3.1's 70 mm ball)."""
     mj = _mujoco()
     data = mj.MjData(model)
-    can = model.jnt_qposadr[model.body(grip.CAN).jntadr[0]]
+    can = model.jnt_qposadr[model.body(CAN).jntadr[0]]
     ball = model.jnt_qposadr[model.body(BALL).jntadr[0]]
     data.qpos[:] = model.qpos0
     data.qpos[ball:ball + 3] = model.qpos0[can:can + 3]
@@ -574,7 +576,7 @@ def check_payload(model, build: BuildFolder) -> list[Finding]:
     spec = build.spec
     soft = grip.power_grip(model, spec, payload=True)
     rigid = grip.power_grip(grip.rigid_palm(model, spec.side), spec, payload=True)
-    can = next(o for o in OBJECTS if o.name == grip.CAN).mass_kg
+    can = object_named(CAN).mass_kg
 
     def held(g):  # a grip that lost the can under its own weight held less than the can
         return g.payload_kg if g.payload_kg is not None else 0.0

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rimcad.sim import scheme, state
+from rimcad.sim.objects import CAN
 
 # Section 2.2.1: the fingers close with their flexion and lumbrical tendons; the thumb with its
 # own two and its thenar tendons (opposition, adduction, abduction), which turn it toward the
@@ -62,7 +63,6 @@ STALL_CURRENT_A = 1.5
 # Design choice: the servos wind the tendons in over this ramp (0 to the grip force) before the
 # hold is timed; the fingers reach the can within about 0.1 s of it (measured).
 CLOSE_S = 0.5
-CAN = "can"
 
 
 @dataclass

@@ -59,17 +59,18 @@ from rimcad.errors import InputError
 from rimcad.folder import HAND_FILE, MANIFEST, SCENE_FILE, SIM_DIR, read_manifest
 from rimcad.mechanics import nitinol
 from rimcad.params import load_hand
-from rimcad.params.schema import HandSpec
+from rimcad.params.schema import FINGER_JOINTS, THUMB_JOINTS, HandSpec
 from rimcad.sim import scene, scheme, skin
+from rimcad.sim.hinges import HELPERS, RollingHinges, cmc_hinges, rolling_hinges, thumb_hinges
+from rimcad.sim.objects import CAN, object_named
 from rimcad.sim.scene import MOUNT
-from rimcad.sim.scheme import JOINTS
 from rimcad.sim.skin import PAD_CONTACT_BIT
 from rimcad.sim.xml import compile_text, fmt, metres, place, sub, vec
 from rimcad.skeleton.bodies import ray_of, tendon_points, tendon_routes, tip_in_distal_mm
 from rimcad.skeleton import SEGMENTS, Skeleton, build_skeleton
 from rimcad.skeleton.finger import JOINT_SEGMENTS, FingerSkeleton
 from rimcad.skeleton.frames import apply
-from rimcad.skeleton.thumb import THUMB_SEGMENTS, ThumbSkeleton
+from rimcad.skeleton.thumb import THUMB_JOINT_SEGMENTS, THUMB_SEGMENTS, ThumbSkeleton
 from rimcad.units import M_PER_MM
 
 PALM_SKIN_MASS = "palm_skin_mass"
@@ -236,7 +237,7 @@ def named_joints(spec: HandSpec, skeleton: Skeleton) -> dict[str, Named]:
         if f.cmc_rom_deg is not None:  # Table 2: the 4th and 5th roll on the carpal block
             add(scheme.joint_name(side, f.name, "cmc"), f"{f.name}_cmc", f.cmc_rom_deg,
                 stop(f"{f.name}_cmc", nitinol.CMC_WIRES, f.cmc_rom_deg))
-        for j in JOINTS:
+        for j in FINGER_JOINTS:
             add(scheme.joint_name(side, f.name, j), j, f.rom_deg[j], nitinol.joint_return(spec, j))
     t = skeleton.thumb
     for axis, _ in scheme.CMC_AXES:
@@ -249,16 +250,16 @@ def named_joints(spec: HandSpec, skeleton: Skeleton) -> dict[str, Named]:
     return out
 
 
-def rolling_joints(skeleton: Skeleton) -> dict[tuple[str, str], scheme.RollingHinges]:
+def rolling_joints(skeleton: Skeleton) -> dict[tuple[str, str], RollingHinges]:
     """Every rolling joint's hinges, by (ray, joint)."""
     out = {}
     for f in skeleton.fingers.values():
         if f.cmc_radius_mm is not None:
-            out[(f.name, "cmc")] = scheme.cmc_hinges(f)
-        for j in JOINTS:
-            out[(f.name, j)] = scheme.rolling_hinges(f, j)
-    for j in scheme.THUMB_JOINTS:
-        out[(skeleton.thumb.name, j)] = scheme.thumb_hinges(skeleton.thumb, j)
+            out[(f.name, "cmc")] = cmc_hinges(f)
+        for j in FINGER_JOINTS:
+            out[(f.name, j)] = rolling_hinges(f, j)
+    for j in THUMB_JOINTS:
+        out[(skeleton.thumb.name, j)] = thumb_hinges(skeleton.thumb, j)
     return out
 
 
@@ -287,7 +288,7 @@ class HandModel:
 
     hand_xml: str
     scene_xml: str
-    hinges: dict[tuple[str, str], scheme.RollingHinges]
+    hinges: dict[tuple[str, str], RollingHinges]
     named: dict[str, Named]
     keys: dict[str, scene.Key]  # keyframes by name: qpos and the tensions that hold it (rimcad.sim.scene)
 
@@ -345,7 +346,7 @@ class _Writer:
     """Writes one ray's bodies, joints and sites under the palm, and records its qpos order."""
 
     def __init__(self, spec: HandSpec, skeleton: Skeleton, named: dict[str, Named],
-                 hinges: dict[tuple[str, str], scheme.RollingHinges], damping: dict[str, float],
+                 hinges: dict[tuple[str, str], RollingHinges], damping: dict[str, float],
                  skins: dict[tuple[str, str], list] | None = None):
         self.spec, self.skeleton, self.named, self.hinges, self.damping = spec, skeleton, named, hinges, damping
         self.side = spec.side
@@ -366,7 +367,7 @@ class _Writer:
     def rolling(self, body: ET.Element, ray: str, joint: str) -> None:
         anchors = self.hinges[(ray, joint)].anchors_mm
         # Order matters: MuJoCo applies a body's joints in turn (scheme.py).
-        for helper, _ in scheme.HELPERS:
+        for helper, _ in HELPERS:
             sub(body, "joint", name=scheme.helper_name(self.side, ray, joint, helper), class_="rolling",
                  pos=metres(anchors[helper]))
         self._named(body, scheme.joint_name(self.side, ray, joint), anchors["named"])
@@ -384,7 +385,7 @@ class _Writer:
                 for name, p in points:
                     sub(palm, "site", name=name, pos=metres(p))
         segments = THUMB_SEGMENTS if thumb else SEGMENTS
-        joint_of = ({b: j for j, (_, b) in scheme.THUMB_JOINT_SEGMENTS.items()} if thumb
+        joint_of = ({b: j for j, (_, b) in THUMB_JOINT_SEGMENTS.items()} if thumb
                     else {b: j for j, (_, b) in JOINT_SEGMENTS.items()})
         parent = palm
         for seg in segments:
@@ -496,7 +497,7 @@ def _hand_xml(build: BuildFolder, damping: dict[str, float], meshdir: Path | Non
 
     eq = sub(root, "equality")
     for (ray, joint) in hinges:
-        for helper, ratio in scheme.HELPERS:
+        for helper, ratio in HELPERS:
             name = scheme.helper_name(side, ray, joint, helper)
             sub(eq, "joint", name=name, class_="rim_hand", joint1=name, joint2=scheme.joint_name(side, ray, joint),
                  polycoef=(0.0, ratio, 0.0, 0.0, 0.0))
@@ -522,7 +523,7 @@ def _hand_xml(build: BuildFolder, damping: dict[str, float], meshdir: Path | Non
 def skin_layout(build: BuildFolder) -> dict[tuple[str, str], list]:
     """(ray, segment) → [(skin piece, mass kg, contact)]: every skin piece on the body it covers,
     a sleeve's manifest mass split by its pieces' volumes (rimcad.sim.skin)."""
-    can = next(o for o in scene.OBJECTS if o.name == scene.CAN)
+    can = object_named(CAN)
     pieces = skin.skin_pieces(build.skeleton)
     volume = {}
     for p in pieces:
@@ -541,7 +542,7 @@ def _joint_bodies(skeleton: Skeleton, ray: str, joint: str) -> tuple[str, str]:
     side = skeleton.spec.side
     if joint == "cmc":
         return scheme.palm_name(side), scheme.body_name(side, ray, SEGMENTS[0])
-    a, b = (scheme.THUMB_JOINT_SEGMENTS if ray == skeleton.thumb.name else JOINT_SEGMENTS)[joint]
+    a, b = (THUMB_JOINT_SEGMENTS if ray == skeleton.thumb.name else JOINT_SEGMENTS)[joint]
     return scheme.body_name(side, ray, a), scheme.body_name(side, ray, b)
 
 

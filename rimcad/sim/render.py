@@ -54,7 +54,7 @@ def _draw(build_dir: Path) -> list[Path]:
     from rimcad.atomic import write_bytes
     from rimcad.sim import grip, scheme
     from rimcad.sim.mjcf import read_build
-    from rimcad.sim.scene import OBJECTS
+    from rimcad.sim.objects import CAN, OBJECTS
 
     build = read_build(build_dir)
     model = mujoco.MjModel.from_xml_path(str(build.sim_dir / SCENE_FILE))
@@ -92,7 +92,7 @@ def _draw(build_dir: Path) -> list[Path]:
         mujoco.mj_resetData(model, data)
         data.qpos[:] = held.qpos
         mujoco.mj_forward(model, data)
-        shot(HOLDING, data.xpos[model.body(grip.CAN).id], CAN_VIEW["distance"], CAN_VIEW["azimuth"],
+        shot(HOLDING, data.xpos[model.body(CAN).id], CAN_VIEW["distance"], CAN_VIEW["azimuth"],
              CAN_VIEW["elevation"])
     return written
 

@@ -35,43 +35,16 @@ import numpy as np
 from rimcad.folder import HAND_FILE
 from rimcad.mechanics import nitinol
 from rimcad.sim import scheme
+from rimcad.sim.objects import CAN, OBJECT_FRICTION, OBJECTS
 from rimcad.sim.skin import PAD_CONTACT_BIT
 from rimcad.sim.xml import compile_text, fmt, quat, sub, vec
 from rimcad.skeleton.frames import apply, rot_x
 from rimcad.units import metres, millimetres
 
-# The paper's test objects (diameter, height; a ball has no height), mm, and their masses.
-# - can: section 4.4.1's payload test, 64 mm × 80 mm. Mass: design choice, a full can, its
-#   contents at water's density (1000 kg/m³ over its volume: 257 g).
-# - cylinder: section 4.4.2's contact-area test, 65 mm × 120 mm; mass the same rule (398 g).
-# - ball: section 4.3.1's 70 mm baseball; mass 145 g, the regulation baseball's 142–149 g.
 # Design choice: the hand is mounted palm-up, its frame turned +90° about its x (distal) axis so
 # the palmar axis y is world z (up): the posture of the power-grip check (issue 5), and the
 # fingers flex upward against gravity. MuJoCo's free camera keeps z up, so the scene views well.
 MOUNT = rot_x(math.pi / 2)
-CONTENTS_DENSITY_KG_M3 = 1000.0
-BASEBALL_MASS_KG = 0.145
-
-
-@dataclass(frozen=True)
-class TestObject:
-    name: str
-    diameter_mm: float
-    height_mm: float | None  # None: a sphere
-    mass_kg: float
-
-
-def _full(diameter_mm: float, height_mm: float) -> float:
-    return CONTENTS_DENSITY_KG_M3 * math.pi * float(metres(diameter_mm / 2)) ** 2 * float(metres(height_mm))
-
-
-OBJECTS = (TestObject("can", 64.0, 80.0, _full(64.0, 80.0)),
-           TestObject("cylinder", 65.0, 120.0, _full(65.0, 120.0)),
-           TestObject("ball", 70.0, None, BASEBALL_MASS_KG))
-CAN = "can"
-# Aluminium (the can) on the hand's surfaces: the hand's geoms carry the friction (MuJoCo takes
-# the larger of the two), so the objects get less than any plausible value of their own.
-OBJECT_FRICTION = 0.3
 # Design choice: the can starts this far above the hand's nearest surface (no contact at neutral).
 REST_GAP_MM = 0.5
 _REST_ITERATIONS = 50

@@ -281,6 +281,12 @@ class _Layout:
         return Feature(name, "nitinol_bore", tuple(points), self.spec.nitinol.bore_diameter_mm,
                        "nitinol.bore_clearance_mm", open_start, open_end, joins=joins)
 
+    def free_end(self, name: str, part: PartGeometry, z: float, at_distal: bool = True) -> Feature:
+        """The bore a Nitinol wire's free end slides in (fixed-free, section 2.2.2): from the
+        part's joint face at ``at_distal``'s end, ``nitinol.free_end_length_mm`` into the part."""
+        tip, run = self.end_x(part, at_distal, z), self.spec.nitinol.free_end_length_mm
+        return self.bore(name, [(tip, 0.0, z), (tip - run if at_distal else tip + run, 0.0, z)], open_start=True)
+
     def crimp(self, name: str, x0: float, z: float, towards: int) -> list[Feature]:
         """Bore from the joint into a crimp-sleeve pocket: the wire's fixed end (section 2.2.2)."""
         n = self.spec.nitinol
@@ -307,10 +313,7 @@ class _Layout:
         n = self.spec.nitinol
         feats = []
         for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
-            tip = self.end_x(part, True, z)
-            # Free end: the wire slides here (fixed-free, section 2.2.2). Listed joint-first.
-            feats.append(self.bore(f"nitinol_free_{key}", [(tip, 0.0, z), (tip - n.free_end_length_mm, 0.0, z)],
-                                   open_start=True))
+            feats.append(self.free_end(f"nitinol_free_{key}", part, z))  # listed joint-first
         e = self.run_height(part)
         for name, z in (("flexion", 0.0), ("lumbrical", self.spec.tendon.lumbrical_lateral_mm)):
             mouth, inner = self.mouth(part, True, z)
@@ -400,9 +403,7 @@ class _Layout:
         if self.rolling_cmc:
             n = self.spec.nitinol
             for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
-                tip = self.end_x(shell, True, z)
-                feats.append(self.bore(f"nitinol_cmc_free_{key}", [(tip, 0.0, z), (tip - n.free_end_length_mm, 0.0, z)],
-                                       open_start=True))
+                feats.append(self.free_end(f"nitinol_cmc_free_{key}", shell, z))
         else:
             for key, (y, z) in self.mount_screws().items():
                 feats.append(Feature(f"mount_screw_{key}", "screw_hole", ((0.0, y, z), (length, y, z)),
@@ -441,12 +442,10 @@ class _Layout:
         return Lug("cmc_stop", pts, -edge, -(self.ch / 2 + self.wall))
 
     def features_proximal(self, part):
-        n, t = self.spec.nitinol, self.spec.tendon
+        t = self.spec.tendon
         L = part.length_mm
         feats, grooves = self.fixed_pair(part, "nitinol_fixed"), []
-        tip = self.end_x(part, True, 0.0)
-        feats.append(self.bore("nitinol_free", [(tip, 0.0, 0.0), (tip - n.free_end_length_mm, 0.0, 0.0)],
-                               open_start=True))
+        feats.append(self.free_end("nitinol_free", part, 0.0))
         feats += self.flexion_and_lumbrical_anchor(part)
         rr = self.rr["pip"]
         for key, z in (("pos", t.coupling_lateral_mm), ("neg", -t.coupling_lateral_mm)):

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rimcad.errors import InputError
-from rimcad.params.schema import HandSpec, ThumbSpec
+from rimcad.params.schema import THUMB_JOINTS, HandSpec, ThumbSpec
 from rimcad.skeleton.finger import _Layout
 from rimcad.skeleton.frames import apply, rot_x, rot_y, rot_z, translate
 from rimcad.skeleton.parts import ArcSlot, Feature, PartGeometry
@@ -28,6 +28,8 @@ from rimcad.skeleton.rolling import joint_transform
 from rimcad.skeleton.rotation_stop import cone, design_stop
 
 THUMB_SEGMENTS = ("metacarpal", "proximal", "distal")
+# The thumb's rolling joints and the parts each joins (the chain, proximal first).
+THUMB_JOINT_SEGMENTS = dict(zip(THUMB_JOINTS, zip(THUMB_SEGMENTS, THUMB_SEGMENTS[1:])))
 # Design choices for the bearing's seat: the outer ring's pocket is this much larger in
 # diameter (a light press fit in a print), the seat's side this much beyond the ring and its
 # walls, and the room behind the bearing for the shaft's end this much wider than the bore, so
@@ -289,9 +291,7 @@ class _ThumbLayout(_Layout):
         n, c = self.spec.nitinol, self.f.cmc
         feats = []
         for key, z in (("pos", n.mcp_pair_spacing_mm / 2), ("neg", -n.mcp_pair_spacing_mm / 2)):
-            tip = self.end_x(part, True, z)
-            feats.append(self.bore(f"nitinol_free_{key}", [(tip, 0.0, z), (tip - n.free_end_length_mm, 0.0, z)],
-                                   open_start=True))
+            feats.append(self.free_end(f"nitinol_free_{key}", part, z))
         for name, z in (("flexion", 0.0), ("lumbrical", self.spec.tendon.lumbrical_lateral_mm)):
             # In straight through the base face, not up to the palmar face: a mouth on the
             # palmar face near the base has the tendon wrap round the base's edge when the
@@ -337,10 +337,7 @@ class _ThumbLayout(_Layout):
         return feats + self.flexion_and_lumbrical_anchor(part), []
 
     def features_distal(self, part):
-        n = self.spec.nitinol
-        tip = self.end_x(part, False, 0.0)
-        feats = [self.bore("nitinol_ip_free", [(tip, 0.0, 0.0), (tip + n.free_end_length_mm, 0.0, 0.0)],
-                           open_start=True)]
+        feats = [self.free_end("nitinol_ip_free", part, 0.0, at_distal=False)]
         m0, i0 = self.mouth(part, False, 0.0, local=True)
         feats += self.anchor(part, "flexion_anchor", [m0, i0], None, "palmar", "tendon.exit_setback_mm")
         return feats, []
