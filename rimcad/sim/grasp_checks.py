@@ -1,0 +1,177 @@
+"""The grasp checks: the power grip holds the can palm-up and fingers down where slack tendons lose
+it, at every force from the paper's 200 mA to the servos' stall (and the 70 mm ball); the soft
+palm's payload against the rigid palm's; the palm squeezed across at the paper's 32 N gives its
+18 mm (section 4.3.2)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rimcad.folder import HAND_FILE, SCENE_FILE, SIM_DIR
+from rimcad.mesh.validity import Finding
+from rimcad.sim import grip, scheme, state
+from rimcad.sim.mjcf import HAND_FRICTION, BuildFolder
+from rimcad.sim.objects import CAN, object_named
+from rimcad.sim.rays import load_mujoco
+from rimcad.sim.scene import rest_on_hand
+from rimcad.units import M_PER_MM
+
+# The ball of section 4.3.1 (its CMC 4 and 5 angles), laid where the can lies, from this far above
+# so it starts clear of the hand whatever its size (it is then lowered onto the palm).
+BALL = "ball"
+BALL_START_ABOVE_M = 0.1
+
+# Section 4.3.2: the metacarpals compressed by 18 mm at about 32 N (about 28 %). Squeezed here
+# between the index's and the little finger's MCP rolling centres (the metacarpal heads' joint
+# line, where the paper's cable pulls) in steps to 32 N. Bar: the paper's 18 mm within 25 %
+# (design choice: the paper reads its figure off a plot, "approximately").
+PAPER_COMPRESSION_MM = 18.0
+COMPRESSION_TOLERANCE = 0.25
+COMPRESSION_RAYS = ("index", "little")
+COMPRESSION_FORCES_N = (8.0, 16.0, 24.0, 32.0)
+COMPRESSION_STEP_S = 0.5
+
+
+def ball_in_palm(model, side: str) -> np.ndarray:
+    """The neutral state with the can parked (where the functional keyframe has it) and the ball
+    in its place in the palm, resting on the hand (section 4.3.1's 70 mm ball)."""
+    mj = load_mujoco()
+    data = mj.MjData(model)
+    can = model.jnt_qposadr[model.body(CAN).jntadr[0]]
+    ball = model.jnt_qposadr[model.body(BALL).jntadr[0]]
+    data.qpos[:] = model.qpos0
+    data.qpos[ball:ball + 3] = model.qpos0[can:can + 3]
+    data.qpos[can:can + 7] = model.key_qpos[model.key("functional").id][can:can + 7]
+    data.qpos[ball + 2] += BALL_START_ABOVE_M
+    rest_on_hand(model, data, BALL, side)
+    return data.qpos.copy()
+
+
+def check_grip(model, build: BuildFolder) -> tuple[list[Finding], grip.Grip]:
+    """The power grip of :mod:`rimcad.sim.grip`, two findings.
+
+    - Issue 5's bar: the hand palm-up, the can held at the paper's 200 mA (moving less than
+      :data:`grip.MAX_MOVE_MM` over the hold), and the same fingers down, where nothing but the
+      fingers and thumb keep it in; with every tendon slack it is lost both ways (palm-up it rolls
+      off the palm), which is what proves the grip holds it.
+    - The same hold at every force of :data:`grip.FORCE_STEPS` up to the servos' stall, both
+      ways: a grip that held only near one force would be a lucky point, not a grip.
+
+    Beside them: the 70 mm ball's CMC 4 and 5 (the paper, 27° and 29°). Returns the findings and
+    the fingers-down grip at 200 mA."""
+    spec = build.spec
+    ways = {"palm-up": grip.PALM_UP, "fingers down": grip.HOLD_GRAVITY}
+    held = {w: grip.power_grip(model, spec, hold_gravity=g) for w, g in ways.items()}
+    slack = {w: grip.power_grip(model, spec, force_n=0.0, hold_gravity=g) for w, g in ways.items()}
+    base = held["fingers down"].force_n
+    stall = spec.actuator.max_tendon_force_n
+    forces = [base, *(f for f in (base * k for k in grip.FORCE_STEPS) if f < stall), stall]
+    swept = {(w, base): g for w, g in held.items()}
+    swept.update({(w, f): grip.power_grip(model, spec, force_n=f, hold_gravity=g)
+                  for f in forces[1:] for w, g in ways.items()})
+    ball = grip.power_grip(model, spec, held=BALL, qpos=ball_in_palm(model, spec.side), hold_gravity=None)
+
+    def sound(g):
+        return g.finite and not g.warnings
+
+    def holds(g):
+        return g.hold_move_mm < grip.MAX_MOVE_MM and sound(g)
+
+    def cmc(state_qpos):
+        return ", ".join(f"{f.name} CMC {math.degrees(state_qpos[model.joint(scheme.joint_name(spec.side, f.name, 'cmc')).qposadr[0]]):.1f}°"
+                         for f in build.skeleton.fingers.values() if f.cmc_rom_deg is not None)
+
+    ok = all(holds(g) for g in held.values()) and all(g.hold_move_mm > grip.MAX_MOVE_MM for g in slack.values())
+    detail = (f"tendons {'/'.join(grip.GRIP_TENDONS)} of every ray at {base:.2f} N (the paper's 200 mA), skin "
+              f"friction {HAND_FRICTION:g}: the can moved "
+              + "; ".join(f"{w} {g.hold_move_mm:.2f} mm ({g.close_move_mm:.1f} mm while closing, touching "
+                          f"{len(g.touching)} bodies)" for w, g in held.items())
+              + f" over {grip.HOLD_S:g} s (limit {grip.MAX_MOVE_MM:g} mm); every tendon slack: "
+              + ", ".join(f"{w} {g.hold_move_mm:.0f} mm" for w, g in slack.items())
+              + f" (must exceed {grip.MAX_MOVE_MM:g} mm); {cmc(held['fingers down'].qpos)}; the 70 mm ball gripped "
+              f"palm-up: {cmc(ball.qpos)} (the paper, with its soft palm: 27°, 29°); warnings "
+              f"{', '.join(f'{k} {v}' for g in held.values() for k, v in g.warnings.items()) or 'none'}")
+    worst = max(swept.items(), key=lambda kv: kv[1].hold_move_mm)
+    range_ok = all(holds(g) for g in swept.values())
+    range_detail = ("the can's largest move over the hold at each tendon force, palm-up / fingers down: "
+                    + ", ".join(f"{f:.1f} N {swept[('palm-up', f)].hold_move_mm:.2f} / "
+                                f"{swept[('fingers down', f)].hold_move_mm:.2f} mm" for f in forces)
+                    + f" (limit {grip.MAX_MOVE_MM:g} mm; worst {worst[0][0]} at {worst[0][1]:.1f} N)")
+    where = f"{SIM_DIR}/{SCENE_FILE}"
+    return [Finding(where, "power grip holds the can palm-up and fingers down, slack tendons lose it", ok, detail),
+            Finding(where, "power grip holds from 200 mA to the servos' stall", range_ok, range_detail)], held["fingers down"]
+
+
+def check_payload(model, build: BuildFolder) -> list[Finding]:
+    """Section 4.4.1's payload, soft palm against rigid (rimcad.sim.grip): fingers down at 200 mA,
+    the pull on the can ramped until it slips. The paper: the soft palm holds more than twice the
+    rigid palm's. The model does not reproduce that at 200 mA (measured on the default hand: the
+    two within 4 %, see the README), so this row is a measurement: it reports both payloads and
+    their ratio against the paper's, and fails only where the soft palm cannot hold the can
+    itself fingers down (which the grip check asks too) or a run goes unstable."""
+    spec = build.spec
+    soft = grip.power_grip(model, spec, payload=True)
+    rigid = grip.power_grip(grip.rigid_palm(model, spec.side), spec, payload=True)
+    can = object_named(CAN).mass_kg
+
+    def held(g):  # a grip that lost the can under its own weight held less than the can
+        return g.payload_kg if g.payload_kg is not None else 0.0
+
+    def text(g):
+        return (f"{g.payload_kg * 1e3:.0f} g" if g.payload_kg is not None
+                else f"under {can * 1e3:.0f} g (the can alone moved {g.hold_move_mm:.1f} mm)")
+
+    ratio = held(soft) / held(rigid) if held(rigid) else float("inf")
+    ok = held(soft) > can and soft.finite and rigid.finite
+    return [Finding(f"{SIM_DIR}/{SCENE_FILE}", "payload: the soft palm holds more than the can", ok,
+                    f"fingers down at {soft.force_n:.2f} N, pull ramped to {grip.PAYLOAD_MAX_N:g} N over "
+                    f"{grip.PAYLOAD_RAMP_S:g} s until the can slips {grip.MAX_MOVE_MM:g} mm: soft palm {text(soft)} "
+                    f"(the can alone {can * 1e3:.0f} g), rigid palm (the palm skin's shape, rigid, PLA friction "
+                    f"{grip.PLA_FRICTION:g}, CMC 4 and 5 straight) {text(rigid)}; soft over rigid "
+                    f"{'> ' + format(held(soft) / can, '.1f') if ratio == float('inf') else format(ratio, '.2f')} "
+                    f"(the paper: more than 2; not reproduced at this force)")]
+
+
+def check_palm_compression(model, build: BuildFolder) -> list[Finding]:
+    """Section 4.3.2's palm compression: the metacarpals squeezed together across the palm, by
+    equal and opposite pulls at the index's and the little finger's MCP rolling centres along the
+    hand's z, stepped up to the paper's 32 N (each step held :data:`COMPRESSION_STEP_S`). The
+    paper: 18 mm, about 28 % of the palm's breadth, at about 32 N; the check asks for its 18 mm
+    within :data:`COMPRESSION_TOLERANCE` and reports the curve, and where the little CMC stops."""
+    mj = load_mujoco()
+    side = build.spec.side
+    data = mj.MjData(model)
+    mj.mj_forward(model, data)
+    palm = model.body(scheme.palm_name(side)).id
+    a, b = (model.body(scheme.body_name(side, f, "proximal")).id for f in COMPRESSION_RAYS)
+    # Across the palm, from the little finger toward the index: the hand's z on a right hand,
+    # its −z on a left one (rimcad.skeleton.mirror).
+    z = data.xmat[palm].reshape(3, 3)[:, 2].copy()  # a copy: data.xmat changes as it steps
+    across = z * math.copysign(1.0, float((data.xpos[a] - data.xpos[b]) @ z))
+    little_cmc = model.joint(scheme.joint_name(side, COMPRESSION_RAYS[1], "cmc"))
+    top = math.radians(build.skeleton.fingers[COMPRESSION_RAYS[1]].cmc_rom_deg[1])
+
+    def breadth():
+        return float((data.xpos[a] - data.xpos[b]) @ across)
+
+    start = breadth()
+    curve, stop_at = [], None
+    for force in COMPRESSION_FORCES_N:
+        for _ in range(round(COMPRESSION_STEP_S / model.opt.timestep)):
+            data.xfrc_applied[a, :3], data.xfrc_applied[b, :3] = -across * force, across * force
+            mj.mj_step(model, data)
+        curve.append((start - breadth()) / M_PER_MM)
+        if stop_at is None and data.qpos[little_cmc.qposadr[0]] >= top - math.radians(0.5):
+            stop_at = force
+    squeeze = curve[-1]
+    ok = abs(squeeze - PAPER_COMPRESSION_MM) <= COMPRESSION_TOLERANCE * PAPER_COMPRESSION_MM and state.finite(data)
+    steps = ", ".join(f"{f:g} N {c:.1f} mm" for f, c in zip(COMPRESSION_FORCES_N, curve))
+    return [Finding(f"{SIM_DIR}/{HAND_FILE}", "palm compression at 32 N is the paper's 18 mm", ok,
+                    f"index and little MCP centres {start / M_PER_MM:.1f} mm apart, squeezed: {steps} "
+                    f"({squeeze / (start / M_PER_MM):.0%} of the breadth); the paper: 18 mm, about 28 %, at about "
+                    f"32 N (limit ±{COMPRESSION_TOLERANCE:.0%}); the {COMPRESSION_RAYS[1]} CMC at its "
+                    f"{math.degrees(top):g}° stop from {'—' if stop_at is None else f'{stop_at:g} N'} on, beyond it "
+                    f"the give of the joint limits and rolling constraints: the model's palm is soft to its stop "
+                    f"and hard beyond, where the paper's force rises over the whole 18 mm")]
