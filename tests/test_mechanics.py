@@ -87,22 +87,14 @@ def test_return_stiffness_scales_with_wire_count_and_diameter_to_the_fourth():
 
 
 def test_joint_returns_of_the_default_hand(default_spec):
-    """Bend length ρ·θ_f: the wire's radius at the functional angle is Table 3's ρ."""
+    """Bend length ρ·θ_f: the wire's radius at the functional angle is Table 3's ρ. The torque
+    itself is checked against the wires' elastica in tests/test_physics.py."""
     for joint in ("mcp", "pip", "dip"):
         r = nitinol.joint_return(default_spec, joint)
         assert r.wires == {"mcp": 2, "pip": 1, "dip": 1}[joint]
         theta_f = math.radians(nitinol.FUNCTIONAL_ANGLE_DEG[joint])
         assert r.bend_length_mm / theta_f == pytest.approx(ROWS[joint]["rho_mm"])
         assert r.strain_at(theta_f) == pytest.approx(nitinol.bending_strain(r.diameter_mm, ROWS[joint]["rho_mm"]))
-        ei = nitinol.flexural_rigidity_nm2(r.diameter_mm, r.youngs_modulus_gpa)
-        assert r.stiffness_nm_per_rad == pytest.approx(r.wires * ei / (r.bend_length_mm / 1000))
-        # The spring's moment at the functional angle is n wires' E·I/ρ.
-        assert r.stiffness_nm_per_rad * theta_f == pytest.approx(
-            r.wires * nitinol.bending_moment_nm(r.diameter_mm, r.youngs_modulus_gpa, ROWS[joint]["rho_mm"]))
-    mcp, pip, dip = (nitinol.joint_return(default_spec, j).stiffness_nm_per_rad for j in ("mcp", "pip", "dip"))
-    assert mcp == pytest.approx(0.04022, rel=1e-3)
-    assert pip == pytest.approx(0.02272, rel=1e-3)
-    assert dip == pytest.approx(0.04194, rel=1e-3)
     with pytest.raises(KeyError, match="must be one of"):
         nitinol.joint_return(default_spec, "cmc")
 
@@ -149,15 +141,14 @@ def test_inputs_are_checked():
 
 
 def test_stop_return_bends_to_the_mcp_radius_at_the_stop(default_spec):
-    """Joints Table 3 does not list: the wires' bend radius at the stop is the MCP's ρ."""
+    """Joints Table 3 does not list: the wires' bend radius at the stop is the MCP's ρ (their
+    torque against the elastica: tests/test_physics.py)."""
     rho = ROWS[nitinol.UNTABULATED_RHO_ROW]["rho_mm"]
     for wires, stop in ((2, 10.0), (2, 44.0), (1, 80.0), (2, 55.0)):
         r = nitinol.stop_return(default_spec, "x", wires, stop)
         assert r.wires == wires and r.functional_angle_deg == stop
         assert nitinol.bend_radius_at_mm(r.bend_length_mm, math.radians(stop)) == pytest.approx(rho)
         assert r.strain_at(math.radians(stop)) == pytest.approx(nitinol.bending_strain(r.diameter_mm, rho))
-        ei = nitinol.flexural_rigidity_nm2(r.diameter_mm, r.youngs_modulus_gpa)
-        assert r.stiffness_nm_per_rad == pytest.approx(wires * ei / (r.bend_length_mm / 1000))
     # A shorter range bends the same wire over a shorter arc: stiffer.
     assert (nitinol.stop_return(default_spec, "ring_cmc", 2, 10.0).stiffness_nm_per_rad
             > nitinol.stop_return(default_spec, "little_cmc", 2, 44.0).stiffness_nm_per_rad)

@@ -514,26 +514,16 @@ def test_skin_pieces_add_up_to_each_skin(build):
         ("palm", "carpal"), ("ring", "metacarpal"), ("little", "metacarpal"), ("thumb", "metacarpal")}
 
 
-def test_skin_contact_is_the_parameters_modulus_over_its_thickness(model, build):
-    """K = E·A/t, τ = √(m_can/K); in the model each skin piece's solref is that contact for the
-    parameters' skin.modulus_kpa (Ecoflex 00-30's 100 % modulus), and a stiffer silicone gives
-    a stiffer, quicker contact."""
-    from rimcad.sim import skin
-    from rimcad.sim.mjcf import TIMESTEP_S, skin_layout
+def test_skin_contact_is_the_skins_by_priority_over_its_thickness(model, build):
+    """Every skin piece is in the model; its contact parameters win over the other geom's
+    (priority), and its impedance hardens over the skin's thickness (solimp's width). What that
+    contact does when pressed is tests/test_physics.py's."""
+    from rimcad.sim.mjcf import skin_layout
 
-    c = skin.skin_contact(2.0, 18.0, 68.9, 0.257, 32.0, 0.001)
-    strip = 2 * math.sqrt(2 * 32.0 * 0.1 * 2.0)
-    assert c.stiffness_n_per_m == pytest.approx(68900 * strip * 18.0 * 1e-6 / 2e-3)
-    assert c.solref == pytest.approx((math.sqrt(0.257 / c.stiffness_n_per_m), 1.0))
-    assert skin.skin_contact(2.0, 18.0, 4 * 68.9, 0.257, 32.0, 0.001).solref[0] == pytest.approx(c.solref[0] / 2)
-    E = build.spec.skin_material.modulus_kpa
-    can = next(o for o in scene.OBJECTS if o.name == grip.CAN)
     pieces = [p for v in skin_layout(build).values() for p, _, _ in v]
     assert len(pieces) > 20
     for p in pieces:
-        g = model.geom(f"rh_{p.name}")
-        want = skin.skin_contact(p.thickness_mm, p.width_mm, E, can.mass_kg, can.diameter_mm / 2, TIMESTEP_S)
-        assert tuple(model.geom_solref[g.id]) == pytest.approx(want.solref, rel=1e-6), p.name
+        model.geom(f"rh_{p.name}")  # a KeyError if the writer left it out
     g = model.geom("rh_index_skin_distal")
     assert model.geom_priority[g.id] == 1
     assert model.geom_solimp[g.id][2] == pytest.approx(build.spec.skin.sleeve.wall_mm * 1e-3)
