@@ -1,9 +1,11 @@
-"""The build: parameters → skeleton → part files and a manifest, with a cache and workers.
+"""The build: parameters → skeleton → every artifact of :mod:`rimcad.graph`, walked in its order.
 
-Each part's cache key is the hash of exactly what shapes it (its skeleton geometry, the mesh
-settings and the CAD code), so changing one finger rebuilds that finger's parts only. The
-output folder is the cache: a part whose key and file hashes match the previous manifest is
-kept as it is, and a build that changes nothing never imports the CAD kernel.
+Each artifact's cache key is the hash of exactly what shapes it (rimcad.graph: the code it
+runs, the parameters and what it reads of the artifacts before it), so changing one finger
+rebuilds that finger's parts only. The output folder is the cache: an artifact whose key and
+file hashes match the previous manifest is kept as it is, and a build that changes nothing
+never imports the CAD kernel. The parts, the casts and the assembly STEP are made side by side
+on one pool of worker processes.
 
 New files are staged in a hidden folder and moved into place only when every part has been
 made; from then on every change to the output goes through a rollback journal
@@ -14,8 +16,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
-import errno
-import fcntl
 import hashlib
 import json
 import multiprocessing
@@ -30,18 +30,19 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from rimcad import __version__
-from rimcad.cache import code_digest, file_sha256, reusable
-from rimcad.atomic import BACKUP, journal, recover, remove, replace, write_bytes, write_text
-from rimcad.errors import FILE_CHARS, InputError, OutputError, shorten
-from rimcad.folder import ASSEMBLY_DIR, BOM_FILE, MANIFEST, MOLDS_DIR, OUT_DIR, PARAMS_FILE, PARTS_DIR, inside_folder, output_dirs
+from rimcad import __version__, graph
+from rimcad.atomic import journal, recover, remove, replace, write_bytes, write_text
+from rimcad.cache import file_sha256, reusable
+from rimcad.errors import InputError
+from rimcad.folder import ASSEMBLY_DIR, BOM_FILE, MANIFEST, PARAMS_FILE, PARTS_DIR, inside_folder, output_dirs
+from rimcad.molds.plan import cast_entries, plan_casts
+from rimcad.output_root import build_lock, check_output_root, output_failure
 from rimcad.params import dump_hand
-from rimcad.sizing import apply_flags, load_hand
 from rimcad.params.schema import HandSpec, canonical_json
+from rimcad.plates import PlatesPlan, PrintItem, plan_plates, write_plates
+from rimcad.sizing import apply_flags, load_hand
 from rimcad.skeleton import Skeleton, build_skeleton
 from rimcad.skeleton.palm import WRIST_DOWN, CarpalGeometry
-from rimcad.molds.plan import cast_entries, plan_casts
-from rimcad.plates import PlatesPlan, PrintItem, plan_plates, write_plates
 from rimcad.workers import ignore_interrupt, run_assembly, run_cast, run_part
 
 FORMATS = ("step", "stl")
@@ -59,12 +60,10 @@ class BuildResult:
     cached: list[str] = field(default_factory=list)
     seconds: float = 0.0
     part_seconds: dict[str, float] = field(default_factory=dict)
+    stage_seconds: dict[str, float] = field(default_factory=dict)  # each step of the walk, wall clock
+    made: list[str] = field(default_factory=list)  # the artifacts (rimcad.graph) made anew, not kept
     casts_built: list[str] = field(default_factory=list)  # skins whose skin and mold set were made
     casts_cached: list[str] = field(default_factory=list)
-
-
-def cad_code_digest() -> str:
-    return code_digest("rimcad.cad")
 
 
 def _assembly_brep(parts: list[dict]) -> dict | None:
@@ -81,11 +80,6 @@ def _previous(out_dir: Path) -> dict[str, dict]:
         return {a["name"]: a for a in manifest.get("artifacts", [])}
     except (FileNotFoundError, ValueError, KeyError, TypeError):
         return {}
-
-
-def cast_code_digest() -> str:
-    # What a worker runs to cast (the skins' geometry is in the casts' keys as data).
-    return code_digest("rimcad.molds.artifact")
 
 
 class _InProcess:
@@ -153,128 +147,8 @@ def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list
     items += [PrintItem(a["name"], "molds", staging / MOLD_STAGING / Path(a["files"]["stl"]).name
                         if a["casts"] in staged_casts else out_dir / a["files"]["stl"], a["sha256"]["stl"], tuple(a["pull"]))
               for a in cast_artifacts if a["kind"] == "mold"]
-    return plan_plates(items, spec.bed_mm, code_digest("rimcad.plates"), previous.get(f"{spec.name}_plates"),
+    return plan_plates(items, spec.bed_mm, graph.code_key("plates"), previous.get(f"{spec.name}_plates"),
                        out_dir, spec.source)
-
-
-OUT_ALLOWED = "a folder that exists or can be created, and that this user can write"
-
-
-def check_output_root(root: Path, flag: str) -> None:
-    """Refuse an output root this build could not write, before anything is made or created:
-    a file or a device (``--out /dev/null``), a folder on a read-only file system or without
-    write permission, or a path the file system cannot hold (a name over 255 bytes)."""
-    probe = root
-    try:
-        while not probe.exists() and probe != probe.parent:
-            probe = probe.parent  # the nearest existing folder is the one the build creates in
-        if not probe.is_dir():
-            what = "a device" if probe.is_char_device() or probe.is_block_device() else "a file"
-            raise InputError(f"{shorten(str(probe), FILE_CHARS)} is {what}, not a folder", key=flag, value=str(root), value_chars=FILE_CHARS,
-                             allowed=OUT_ALLOWED)
-    except OSError as exc:
-        raise InputError(f"cannot be used: {exc.strerror or exc}", key=flag, value=str(root), value_chars=FILE_CHARS,
-                         allowed=OUT_ALLOWED) from None
-    if not os.access(probe, os.W_OK | os.X_OK):
-        read_only = os.statvfs(probe).f_flag & os.ST_RDONLY
-        why = "on a read-only file system" if read_only else "not writable by this user"
-        raise InputError(f"{shorten(str(probe), FILE_CHARS)} is {why}", key=flag, value=str(root), value_chars=FILE_CHARS, allowed=OUT_ALLOWED)
-
-
-LOCK_SUFFIX = ".lock"
-
-
-@contextlib.contextmanager
-def build_lock(root: Path, name: str, flag: str):
-    """Hold ``out/.<hand>.lock`` under the output root for the whole build.
-
-    A second build of the same hand into the same root is refused at once (exit 2) rather
-    than made to wait: both would write one staging folder and one set of files, and a build
-    waiting behind a long one looks hung; two hands into one root do not conflict and both
-    run. The lock is the kernel's (flock), so a killed build never leaves it held. The file
-    is removed when the lock is released (and ``out/`` too if this build made it and left it
-    empty), so a refused build leaves the output root as it found it."""
-    path = root / OUT_DIR / f".{name}{LOCK_SUFFIX}"
-    made_out = not path.parent.exists()
-    for _ in range(100):  # each retry follows a holder that removed the file as it released
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-        except FileNotFoundError:
-            continue  # out/ was removed between the two calls by a build releasing its lock
-        except OSError as exc:
-            raise InputError(f"cannot create {shorten(str(path), FILE_CHARS)}: {exc.strerror or exc}", key=flag,
-                             value=str(root), value_chars=FILE_CHARS, allowed=OUT_ALLOWED) from None
-        lock = os.fdopen(fd, "r+")
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = lock.read(32).strip()
-            lock.close()
-            raise InputError(f"another rimcad build{f' (process {holder})' if holder.isdigit() else ''} is "
-                             f"writing {name} into this folder (it holds {shorten(str(path), FILE_CHARS)})", key=flag,
-                             value=str(root), value_chars=FILE_CHARS, allowed="wait for it to finish, or build into another --out") from None
-        try:
-            same = os.stat(path).st_ino == os.fstat(fd).st_ino
-        except FileNotFoundError:
-            same = False
-        if same:
-            break
-        lock.close()  # locked a file its holder had just removed: lock the one now there
-    else:
-        raise InputError(f"cannot lock {shorten(str(path), FILE_CHARS)}: it keeps being replaced", key=flag,
-                         value=str(root), value_chars=FILE_CHARS, allowed=OUT_ALLOWED)
-    try:
-        lock.truncate(0)
-        lock.write(str(os.getpid()))
-        lock.flush()
-        yield
-    finally:
-        with contextlib.suppress(OSError):
-            path.unlink()  # still held: a build that opened it meanwhile sees it gone and retries
-        lock.close()
-        if made_out:
-            with contextlib.suppress(OSError):
-                path.parent.rmdir()  # only if empty: a refused first build leaves no out/
-
-
-# Below this, a failed write is told as a full disk (design choice: a part's STEP and STL are
-# at most a few MB, and the atomic writer has removed its partial file by the time this is read).
-FULL_DISK_BYTES = 16 * 2**20
-
-
-def output_failure(exc: BaseException, out_dir: Path) -> OutputError | None:
-    """A failure to write the output as one line (exit 1): the file and the cause. None when
-    ``exc`` is no write failure (a bug keeps its traceback; Ctrl-C its own message)."""
-    if isinstance(exc, OutputError):
-        return exc
-    if isinstance(exc, OSError) and exc.errno is not None:
-        where = shorten(exc.filename, 200) if exc.filename else str(out_dir)
-        return OutputError(f"cannot write {where}: {exc.strerror}; the previous output is left as it was")
-    if isinstance(exc, Exception):
-        try:
-            free = os.statvfs(out_dir if out_dir.exists() else out_dir.parents[1]).f_bavail
-            free *= os.statvfs(out_dir if out_dir.exists() else out_dir.parents[1]).f_frsize
-        except OSError:
-            return None
-        if free < FULL_DISK_BYTES:
-            return OutputError(f"cannot write into {shorten(str(out_dir), 200)}: {os.strerror(errno.ENOSPC)} "
-                               f"({free / 1024:.0f} kB free; {shorten(str(exc), 120)}); the previous output "
-                               "is left as it was")
-    return None
-
-
-def recover_folder(folder: Path, flag: str = "DIR") -> bool:
-    """Before a command reads a build folder (out/<hand>/): undo a build killed while it
-    published there, under that build's lock (exit 2 if a build is running). True if undone."""
-    folder = Path(folder).absolute()
-    if not (folder / BACKUP).exists() or len(folder.parents) < 2:
-        return False
-    molds_dir = folder.parents[1] / MOLDS_DIR / folder.name  # where output_dirs puts them
-    if folder.parent.name != OUT_DIR:  # a copied folder: no build can be writing it
-        return recover(folder, molds_dir)
-    with build_lock(folder.parents[1], folder.name, flag):
-        return recover(folder, molds_dir)
 
 
 def prepare(params: str | Path, size: dict | None = None) -> Skeleton:
@@ -322,220 +196,315 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             raise
 
 
+def _key(value: dict) -> str:
+    return hashlib.sha256(canonical_json(value).encode()).hexdigest()
+
+
+class _Walk:
+    """One build's walk over rimcad.graph: each artifact's key, what is made and what kept, and
+    the manifest's entries, in the graph's order."""
+
+    def __init__(self, skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter):
+        self.skeleton, self.spec, self.jobs, self.reporter = skeleton, skeleton.spec, jobs, reporter
+        self.out_dir, self.molds_dir = output_dirs(root, self.spec.name)
+        self.staging = self.out_dir / STAGING
+        self.previous = _previous(self.out_dir)
+        self.code = {name: graph.code_key(name) for name in graph.order()}
+        self.results: dict[str, dict] = {}  # part name → what its worker measured
+        self.cast_results: dict[str, dict] = {}
+        self.entries: dict[str, list[dict]] = {}  # artifact (graph node) → its manifest entries
+        self.stages: dict[str, float] = {}
+        self.made: list[str] = []  # the artifacts made anew, in the walk's order
+
+    def timed(self, stage: str, step):
+        t = time.perf_counter()
+        try:
+            return step()
+        finally:
+            self.stages[stage] = self.stages.get(stage, 0.0) + time.perf_counter() - t
+
+    # -- what is to be made -----------------------------------------------------------------
+
+    def plan(self) -> None:
+        spec, out_dir = self.spec, self.out_dir
+        self.plan_parts = []
+        for part in self.skeleton.parts():
+            key = _key({"part": part.digest(), "mesh": spec.mesh.__dict__, "code": self.code["parts"]})
+            files = {fmt: f"{PARTS_DIR}/{part.name}.{fmt}" for fmt in FORMATS}
+            self.plan_parts.append((part, key, files, reusable(self.previous.get(part.name), key, out_dir)))
+        self.todo = [(p, k, f) for p, k, f, reuse in self.plan_parts if not reuse]
+        # Skins and their mold sets: the skin's key hashes its sections and the code that casts
+        # it, the molds' the skin's key, the mold parameters and that code.
+        self.cast_plans = plan_casts(self.skeleton, out_dir, self.molds_dir, self.previous,
+                                lambda e, k: reusable(e, k, out_dir), skin_code=self.code["casts"],
+                                mold_code=self.code["casts"])
+        self.cast_todo = [c for c in self.cast_plans if not c.reuse]
+        # The assembly STEP holds every part: its key is theirs together with where they sit.
+        self.frames = self.skeleton.frames()  # the neutral pose
+        self.assembly_name = f"{spec.name}_assembly"
+        self.assembly_files = {fmt: f"{ASSEMBLY_DIR}/{spec.name}.{fmt}" for fmt in ("step", "glb")}
+        self.assembly_key = _key({"parts": [k for _, k, _, _ in self.plan_parts], "code": self.code["assembly"],
+                                  "frames": {n: np.round(t, 9).tolist() for n, t in self.frames.items()}})
+        self.old_assembly = self.previous.get(self.assembly_name)
+        self.assembly_todo = not reusable(self.old_assembly, self.assembly_key, out_dir, formats=("step",))
+
+    # -- the parts, the casts and the assembly STEP, side by side on the workers -------------
+
+    def make(self) -> None:
+        spec, staging, reporter = self.spec, self.staging, self.reporter
+        if staging.exists():
+            shutil.rmtree(staging)  # left by an interrupted build; never part of the output
+        if reporter:
+            reporter.start(len(self.plan_parts) + len(self.cast_plans) + 1)
+            for p, _, _, reuse in self.plan_parts:
+                if reuse:
+                    reporter.advance(p.name, cached=True)
+            for c in self.cast_plans:
+                if c.reuse:
+                    reporter.advance(f"{c.name} and molds", cached=True)
+            if not self.assembly_todo:
+                reporter.advance(self.assembly_name, cached=True)
+        try:
+            if self.todo or self.assembly_todo or self.cast_todo:
+                staging.mkdir(parents=True, exist_ok=True)
+                tasks = [(p, spec.mesh, {fmt: staging / rel for fmt, rel in f.items()}) for p, _, f in self.todo]
+                cast_tasks = [(c.geom, spec.skin.mold, spec.mesh, {fmt: staging / rel for fmt, rel in c.skin_files.items()},
+                               {n: staging / MOLD_STAGING / Path(rel).name for n, rel in c.mold_files.items()})
+                              for c in self.cast_todo]
+                rebuilt = {p.name for p, _, _ in self.todo}
+                steps = {p.name: (staging if p.name in rebuilt else self.out_dir) / f["step"]
+                         for p, _, f, _ in self.plan_parts}
+                from rimcad.mesh.assembly import part_colours
+
+                assembly_task = (spec.name, self.frames, steps, part_colours(self.skeleton),
+                                 staging / self.assembly_files["step"])
+                workers = max(1, min(self.jobs or os.cpu_count() or 1, len(tasks) + len(cast_tasks)))
+                with _executor(workers) as pool:
+                    # The casts first: small tasks, queued ahead of the parts so they fill the gaps.
+                    cast_futures = [pool.submit(run_cast, t) for t in cast_tasks]
+                    for name, res in pool.map(run_part, tasks):
+                        self.results[name] = res
+                        if reporter:
+                            reporter.advance(name, cached=False)
+                    for future in cast_futures:
+                        name, res = future.result()
+                        self.cast_results[name] = res
+                        if reporter:
+                            reporter.advance(f"{name} and molds", cached=False)
+                    if self.assembly_todo:  # after every part, since it reads their files
+                        pool.submit(run_assembly, assembly_task).result()
+                        if reporter:
+                            reporter.advance(self.assembly_name, cached=False)
+        finally:
+            if reporter:
+                reporter.stop()
+
+    def lay_out_plates(self) -> None:
+        """The print plates are laid out before anything moves into place: a bed too small for
+        a part is bad input and must leave the previous output as it was."""
+        self.cast_artifacts = [e for c in self.cast_plans for e in cast_entries(c, self.cast_results.get(c.name),
+                                                                           self.previous, self.spec)]
+        try:
+            self.plates_plan = _plan_plates(self.spec, self.plan_parts, self.results, self.cast_artifacts,
+                                       {c.name for c in self.cast_todo}, self.previous, self.out_dir)
+        except InputError:
+            shutil.rmtree(self.staging, ignore_errors=True)
+            raise
+
+    def publish_made(self) -> None:
+        """Move the staged files into place (under the caller's journal)."""
+        staging, out_dir = self.staging, self.out_dir
+        for _, _, files in self.todo:
+            for rel in files.values():
+                replace(staging / rel, out_dir / rel)
+        if self.assembly_todo:
+            replace(staging / self.assembly_files["step"], out_dir / self.assembly_files["step"])
+        for c in self.cast_todo:
+            for rel in c.skin_files.values():
+                replace(staging / rel, out_dir / rel)
+            for rel in c.mold_files.values():
+                replace(staging / MOLD_STAGING / Path(rel).name, out_dir / rel)
+        if staging.exists():
+            shutil.rmtree(staging)
+
+    # -- each artifact's entry, in the graph's order ------------------------------------------
+
+    def parts(self) -> None:
+        if self.todo:
+            self.made.append("parts")
+        spec, out = self.spec, []
+        density = spec.print_material.density_g_cm3
+        for part, key, files, _ in self.plan_parts:
+            old = self.previous.get(part.name, {})
+            res = self.results.get(part.name)
+            volume = res["volume_mm3"] if res else old["volume_mm3"]
+            out.append({
+                "name": part.name,
+                "kind": "part",
+                "finger": part.finger,
+                "segment": part.segment,
+                "files": files,
+                "sha256": res["sha256"] if res else old["sha256"],
+                # The solid written to the STEP file (unrounded): what a reader must find again.
+                "brep": res["brep"] if res else old.get("brep"),
+                "volume_mm3": round(volume, 3),
+                "mass_g": round(volume * density / 1000.0, 3),
+                "material": spec.print_material.name,
+                "watertight": res["watertight"] if res else old["watertight"],
+                "triangles": res["triangles"] if res else old["triangles"],
+                "cache_key": key,
+            })
+        self.entries["parts"] = out
+
+    def casts(self) -> None:
+        if self.cast_todo:
+            self.made.append("casts")
+        self.entries["casts"] = self.cast_artifacts
+
+    def assembly(self) -> None:
+        if self.assembly_todo:  # its STEP is made with the parts; its entry carries the GLB too (glb, next)
+            self.made.append("assembly")
+
+    def glb(self) -> None:
+        """The GLB for viewers comes from the part and skin meshes just written (no CAD kernel,
+        cheap). Its key is its own, not the STEP's: a skin, where it sits or the GLB's code
+        changes the GLB alone."""
+        parts, skins = self.entries["parts"], [a for a in self.cast_artifacts if a["kind"] == "skin"]
+        glb_key = _key({"pieces": [[a["name"], a["material"], a["sha256"]["stl"], a.get("frame")] for a in parts + skins],
+                        "assembly": self.assembly_key, "code": self.code["glb"]})
+        files = self.assembly_files
+        if not reusable(self.old_assembly, glb_key, self.out_dir, formats=("glb",), key_field="glb_cache_key"):
+            from rimcad.mesh.assembly import assembly_glb  # trimesh: only when the GLB is made
+
+            write_bytes(self.out_dir / files["glb"], assembly_glb(self.skeleton, parts + skins, self.out_dir))
+            self.made.append("glb")
+        self.entries["assembly"] = [{
+            "name": self.assembly_name, "kind": "assembly", "files": files,
+            "sha256": {fmt: file_sha256(self.out_dir / rel) for fmt, rel in files.items()},
+            "pose": "neutral", "parts": [a["name"] for a in parts], "cache_key": self.assembly_key,
+            "skins": [a["name"] for a in skins], "glb_cache_key": glb_key, "brep": _assembly_brep(parts)}]
+
+    def plates(self) -> None:
+        if self.plates_plan.reuse is None:
+            self.made.append("plates")
+        self.entries["plates"] = [write_plates(self.plates_plan, self.out_dir, self.spec.name, self.spec.bed_mm)]
+
+    def slicing(self) -> None:
+        from rimcad.slicer import slice_build  # PrusaSlicer, when installed (rimcad.slicer)
+
+        entry = self.entries["plates"][0]
+        self.entries["plates"] = [slice_build(entry, self.out_dir, self.spec, file_sha256, self.code["slicing"])]
+        old = (self.previous.get(f"{self.spec.name}_plates") or {}).get("slicing")
+        if self.entries["plates"][0].get("slicing") != old:
+            self.made.append("slicing")
+
+    def artifacts(self) -> list[dict]:
+        """The manifest's artifacts so far, in its order."""
+        return [e for node in ("parts", "assembly", "casts", "plates", "bom", "model", "report")
+                for e in self.entries.get(node, [])]
+
+    def bom(self) -> None:
+        """The bill of materials and cut lists: skeleton lengths, the parts' masses and the
+        casts' silicone (cheap: no CAD); then the manifest as it stands, which the model reads."""
+        from rimcad.bom import bill_of_materials, bom_csv
+
+        spec, out_dir = self.spec, self.out_dir
+        bom = bom_csv(bill_of_materials(self.skeleton, self.artifacts()))
+        if file_sha256(out_dir / BOM_FILE) != hashlib.sha256(bom.encode("utf-8")).hexdigest():
+            write_text(out_dir / BOM_FILE, bom)  # unchanged: left as it is, as every other output
+            self.made.append("bom")
+        self.entries["bom"] = [{"name": f"{spec.name}_bom", "kind": "bom", "files": {"csv": BOM_FILE},
+                                "sha256": {"csv": file_sha256(out_dir / BOM_FILE)}}]
+        artifacts = self.artifacts()
+        skins = [a for a in artifacts if a["kind"] == "skin"]
+        molds = [a for a in artifacts if a["kind"] == "mold"]
+        parts = [a for a in artifacts if a["kind"] == "part"]
+        parts_mass = sum(a["mass_g"] for a in parts)
+        skin_mass = sum(a["mass_g"] for a in skins)
+        self.manifest = {
+            "hand": spec.name,
+            "side": spec.side,
+            "params_sha256": spec.sha256(),
+            "params_file": PARAMS_FILE,
+            "rimcad_version": __version__,
+            "artifacts": artifacts,
+            # volume_mm3 and mass_g: the printed parts; the skins on their own and with the parts
+            # (the hand); the molds and the silicone to mix are the caster's, not the hand's.
+            "totals": {"parts": len(parts),
+                       "volume_mm3": round(sum(a["volume_mm3"] for a in parts), 3),
+                       "mass_g": round(parts_mass, 3),
+                       "skins": len(skins),
+                       "skin_volume_mm3": round(sum(a["volume_mm3"] for a in skins), 3),
+                       "skin_mass_g": round(skin_mass, 3),
+                       "hand_mass_g": round(parts_mass + skin_mass, 3),
+                       "mold_pieces": len(molds),
+                       "mold_mass_g": round(sum(a["mass_g"] for a in molds), 3),
+                       "silicone_to_mix_g": round(sum(a["cast"]["silicone_g"] + a["cast"].get("seal_g", 0.0)
+                                                      for a in skins), 2)},
+        }
+        header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
+        write_text(out_dir / PARAMS_FILE, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
+
+    def model(self) -> None:
+        """The MuJoCo model reads the manifest and the parts and skins it lists; it is rewritten
+        only when what it reads of them (their files' hashes and masses), the parameters or the
+        code it runs changed."""
+        spec, out_dir = self.spec, self.out_dir
+        read = [[a["name"], a["sha256"].get("stl"), a["mass_g"], a.get("volume_mm3"), a.get("frame")]
+                for a in self.artifacts() if a["kind"] in ("part", "skin")]
+        key = _key({"reads": read, "params": spec.sha256(), "code": self.code["model"]})
+        old = self.previous.get(f"{spec.name}_mjcf") or {}
+        files = old.get("files", {})
+        if not reusable(old, key, out_dir):
+            from rimcad.sim import write_sim
+
+            # The model reads the manifest: written so far for it (a cached model needs none).
+            write_text(out_dir / MANIFEST, json.dumps(self.manifest, indent=2, sort_keys=True) + "\n")
+            written = write_sim(out_dir)
+            self.made.append("model")
+            files = {k: str(Path(v).relative_to(out_dir)) for k, v in written.items()}
+        self.entries["model"] = [{"name": f"{spec.name}_mjcf", "kind": "mjcf", "files": files, "cache_key": key,
+                                  "sha256": {k: file_sha256(out_dir / rel) for k, rel in files.items()}}]
+        self.manifest["artifacts"] = self.artifacts()
+
+    def report(self) -> None:
+        """The report shows every other artifact, so it comes last (rimcad.reporting.artifact)."""
+        from rimcad.reporting.artifact import build_report
+
+        previous = self.previous.get(f"{self.spec.name}_report")
+        self.entries["report"] = [build_report(self.out_dir, self.skeleton, self.manifest, previous, self.code["report"])]
+        if self.entries["report"][0] is not previous:
+            self.made.append("report")
+        self.manifest["artifacts"] = self.artifacts()
+
+    def remove_stale(self) -> None:
+        """Files a previous build listed that this one does not are stale: removed."""
+        listed = {rel for a in self.manifest["artifacts"] for rel in a["files"].values()}
+        for entry in self.previous.values():
+            for rel in entry.get("files", {}).values():
+                # inside_folder: a damaged or hostile manifest names no file outside the output to remove.
+                if rel not in listed and inside_folder(rel, up=2) and (self.out_dir / rel).is_file():
+                    remove(self.out_dir / rel)
+
+
 def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter, t0: float,
            publishing: contextlib.ExitStack) -> BuildResult:
-    spec = skeleton.spec
-    out_dir, molds_dir = output_dirs(root, spec.name)
-    code = cad_code_digest()
-    previous = _previous(out_dir)
-    parts = skeleton.parts()
-    plan = []
-    for part in parts:
-        key = hashlib.sha256(canonical_json({"part": part.digest(), "mesh": spec.mesh.__dict__, "code": code})
-                             .encode()).hexdigest()
-        files = {fmt: f"{PARTS_DIR}/{part.name}.{fmt}" for fmt in FORMATS}
-        plan.append((part, key, files, reusable(previous.get(part.name), key, out_dir)))
-
-    # Skins and their mold sets: the skin's key hashes its sections and the code that draws
-    # it, the molds' the skin's key, the mold parameters and the mold code.
-    casts = plan_casts(skeleton, out_dir, molds_dir, previous, lambda e, k: reusable(e, k, out_dir),
-                       skin_code=hashlib.sha256((code + cast_code_digest()).encode()).hexdigest(),
-                       mold_code=cast_code_digest())
-    cast_todo = [c for c in casts if not c.reuse]
-
-    staging = out_dir / STAGING
-    if staging.exists():
-        shutil.rmtree(staging)  # left by an interrupted build; never part of the output
-    results: dict[str, dict] = {}
-    cast_results: dict[str, dict] = {}
-    todo = [(p, k, f) for p, k, f, reuse in plan if not reuse]
-    # The assembly STEP holds every part: its key is theirs together with where they sit.
-    frames = skeleton.frames()  # the neutral pose
-    assembly_name = f"{spec.name}_assembly"
-    assembly_files = {fmt: f"{ASSEMBLY_DIR}/{spec.name}.{fmt}" for fmt in ("step", "glb")}
-    assembly_key = hashlib.sha256(canonical_json({
-        "parts": [k for _, k, _, _ in plan], "code": code,
-        "frames": {n: np.round(t, 9).tolist() for n, t in frames.items()}}).encode()).hexdigest()
-    old_assembly = previous.get(assembly_name)
-    assembly_todo = not reusable(old_assembly, assembly_key, out_dir, formats=("step",))
-    if reporter:
-        reporter.start(len(plan) + len(casts) + 1)
-        for p, _, _, reuse in plan:
-            if reuse:
-                reporter.advance(p.name, cached=True)
-        for c in casts:
-            if c.reuse:
-                reporter.advance(f"{c.name} and molds", cached=True)
-        if not assembly_todo:
-            reporter.advance(assembly_name, cached=True)
-    try:
-        if todo or assembly_todo or cast_todo:
-            staging.mkdir(parents=True, exist_ok=True)
-            tasks = [(p, spec.mesh, {fmt: staging / rel for fmt, rel in f.items()}) for p, _, f in todo]
-            cast_tasks = [(c.geom, spec.skin.mold, spec.mesh, {fmt: staging / rel for fmt, rel in c.skin_files.items()},
-                           {n: staging / MOLD_STAGING / Path(rel).name for n, rel in c.mold_files.items()})
-                          for c in cast_todo]
-            rebuilt = {p.name for p, _, _ in todo}
-            steps = {p.name: (staging if p.name in rebuilt else out_dir) / f["step"] for p, _, f, _ in plan}
-            from rimcad.mesh.assembly import part_colours
-
-            assembly_task = (spec.name, frames, steps, part_colours(skeleton), staging / assembly_files["step"])
-            workers = max(1, min(jobs or os.cpu_count() or 1, len(tasks) + len(cast_tasks)))
-            with _executor(workers) as pool:
-                # The casts first: small tasks, queued ahead of the parts so they fill the gaps.
-                cast_futures = [pool.submit(run_cast, t) for t in cast_tasks]
-                for name, res in pool.map(run_part, tasks):
-                    results[name] = res
-                    if reporter:
-                        reporter.advance(name, cached=False)
-                for future in cast_futures:
-                    name, res = future.result()
-                    cast_results[name] = res
-                    if reporter:
-                        reporter.advance(f"{name} and molds", cached=False)
-                if assembly_todo:  # after every part, since it reads their files
-                    pool.submit(run_assembly, assembly_task).result()
-                    if reporter:
-                        reporter.advance(assembly_name, cached=False)
-    finally:
-        if reporter:
-            reporter.stop()
-    # The print plates are laid out before anything moves into place: a bed too small for a
-    # part is bad input and must leave the previous output as it was.
-    cast_artifacts = [e for c in casts for e in cast_entries(c, cast_results.get(c.name), previous, spec)]
-    try:
-        plates = _plan_plates(spec, plan, results, cast_artifacts, {c.name for c in cast_todo}, previous, out_dir)
-    except InputError:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+    w = _Walk(skeleton, root, jobs, reporter)
+    w.timed("plan", w.plan)
+    w.timed("parts, casts and assembly (workers)", w.make)
+    w.timed("plates layout", w.lay_out_plates)
     # Every part is made: move the staged files into place, then write the rest, the manifest
     # last. Each file is published live (the model reads the parts, the report the GLB), all of
     # them under one journal: any failure from here on puts the previous output back.
-    publishing.enter_context(journal(out_dir, molds_dir))  # held until this returns; undone if it raises
-    for part, _, files in todo:
-        for rel in files.values():
-            replace(staging / rel, out_dir / rel)
-    if assembly_todo:
-        replace(staging / assembly_files["step"], out_dir / assembly_files["step"])
-    for c in cast_todo:
-        for rel in c.skin_files.values():
-            replace(staging / rel, out_dir / rel)
-        for rel in c.mold_files.values():
-            replace(staging / MOLD_STAGING / Path(rel).name, out_dir / rel)
-    if staging.exists():
-        shutil.rmtree(staging)
-
-    artifacts = []
-    density = spec.print_material.density_g_cm3
-    for part, key, files, reuse in plan:
-        old = previous.get(part.name, {})
-        res = results.get(part.name)
-        volume = res["volume_mm3"] if res else old["volume_mm3"]
-        artifacts.append({
-            "name": part.name,
-            "kind": "part",
-            "finger": part.finger,
-            "segment": part.segment,
-            "files": files,
-            "sha256": res["sha256"] if res else old["sha256"],
-            # The solid written to the STEP file (unrounded): what a reader must find again.
-            "brep": res["brep"] if res else old.get("brep"),
-            "volume_mm3": round(volume, 3),
-            "mass_g": round(volume * density / 1000.0, 3),
-            "material": spec.print_material.name,
-            "watertight": res["watertight"] if res else old["watertight"],
-            "triangles": res["triangles"] if res else old["triangles"],
-            "cache_key": key,
-        })
-    # The GLB for viewers comes from the part and skin meshes just written (no CAD kernel,
-    # cheap). Its key is its own, not the STEP's: a skin, where it sits or the GLB's code changes
-    # the GLB alone.
-    skin_entries = [a for a in cast_artifacts if a["kind"] == "skin"]
-    glb_key = hashlib.sha256(canonical_json({
-        "pieces": [[a["name"], a["material"], a["sha256"]["stl"], a.get("frame")] for a in artifacts + skin_entries],
-        "assembly": assembly_key, "code": code_digest("rimcad.mesh.assembly", "rimcad.mesh.gltf")}).encode()).hexdigest()
-    if not reusable(old_assembly, glb_key, out_dir, formats=("glb",), key_field="glb_cache_key"):
-        from rimcad.mesh.assembly import assembly_glb  # trimesh: only when the GLB is made
-
-        write_bytes(out_dir / assembly_files["glb"], assembly_glb(skeleton, artifacts + skin_entries, out_dir))
-    artifacts.append({"name": assembly_name, "kind": "assembly", "files": assembly_files,
-                      "sha256": {fmt: file_sha256(out_dir / rel) for fmt, rel in assembly_files.items()},
-                      "pose": "neutral", "parts": [a["name"] for a in artifacts], "cache_key": assembly_key,
-                      "skins": [a["name"] for a in skin_entries], "glb_cache_key": glb_key,
-                      "brep": _assembly_brep(artifacts)})
-    artifacts += cast_artifacts
-    from rimcad.slicer import slice_build  # PrusaSlicer, when installed (rimcad.slicer)
-
-    artifacts.append(slice_build(write_plates(plates, out_dir, spec.name, spec.bed_mm), out_dir, spec, file_sha256))
-    skins = [a for a in artifacts if a["kind"] == "skin"]
-    molds = [a for a in artifacts if a["kind"] == "mold"]
-    parts_volume = sum(a["volume_mm3"] for a in artifacts if a["kind"] == "part")
-    parts_mass = sum(a["mass_g"] for a in artifacts if a["kind"] == "part")
-    skin_mass = sum(a["mass_g"] for a in skins)
-    # The bill of materials and cut lists: skeleton lengths, the parts' masses and the casts'
-    # silicone (cheap: no CAD).
-    from rimcad.bom import bill_of_materials, bom_csv
-
-    bom = bom_csv(bill_of_materials(skeleton, artifacts))
-    if file_sha256(out_dir / BOM_FILE) != hashlib.sha256(bom.encode("utf-8")).hexdigest():
-        write_text(out_dir / BOM_FILE, bom)  # unchanged: left as it is, as every other output
-    artifacts.append({"name": f"{spec.name}_bom", "kind": "bom", "files": {"csv": BOM_FILE},
-                      "sha256": {"csv": file_sha256(out_dir / BOM_FILE)}})
-    manifest = {
-        "hand": spec.name,
-        "side": spec.side,
-        "params_sha256": spec.sha256(),
-        "params_file": PARAMS_FILE,
-        "rimcad_version": __version__,
-        "artifacts": artifacts,
-        # volume_mm3 and mass_g: the printed parts; the skins on their own and with the parts
-        # (the hand); the molds and the silicone to mix are the caster's, not the hand's.
-        "totals": {"parts": len(parts),
-                   "volume_mm3": round(parts_volume, 3),
-                   "mass_g": round(parts_mass, 3),
-                   "skins": len(skins),
-                   "skin_volume_mm3": round(sum(a["volume_mm3"] for a in skins), 3),
-                   "skin_mass_g": round(skin_mass, 3),
-                   "hand_mass_g": round(parts_mass + skin_mass, 3),
-                   "mold_pieces": len(molds),
-                   "mold_mass_g": round(sum(a["mass_g"] for a in molds), 3),
-                   "silicone_to_mix_g": round(sum(a["cast"]["silicone_g"] + a["cast"].get("seal_g", 0.0)
-                                                  for a in skins), 2)},
-    }
-    header = f"# Resolved parameters of this build (from {spec.source}); rimcad build reads this file too.\n"
-    write_text(out_dir / PARAMS_FILE, header + yaml.safe_dump(dump_hand(spec), sort_keys=False))
-    # The MuJoCo model reads the manifest and the parts it lists, so it comes last; it is
-    # rewritten only when a part, the parameters or the code it runs changed (the simulation's,
-    # and all it imports: the skeleton's tendon routes place its sites, the molds' skin geometry
-    # its skin pieces).
-    sim_key = hashlib.sha256(canonical_json({"parts": [k for _, k, _, _ in plan], "params": spec.sha256(),
-                                             "code": code_digest("rimcad.sim")})
-                             .encode()).hexdigest()
-    old_sim = previous.get(f"{spec.name}_mjcf") or {}
-    sim_files = old_sim.get("files", {})
-    if not reusable(old_sim, sim_key, out_dir):
-        from rimcad.sim import write_sim
-
-        # The model reads the manifest: written so far for it (a cached model needs none).
-        write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        written = write_sim(out_dir)
-        sim_files = {k: str(Path(v).relative_to(out_dir)) for k, v in written.items()}
-    artifacts.append({"name": f"{spec.name}_mjcf", "kind": "mjcf", "files": sim_files, "cache_key": sim_key,
-                      "sha256": {k: file_sha256(out_dir / rel) for k, rel in sim_files.items()}})
-    # The report shows every other artifact, so it comes last (rimcad.reporting.artifact).
-    from rimcad.reporting.artifact import build_report
-
-    artifacts.append(build_report(out_dir, skeleton, manifest, previous.get(f"{spec.name}_report")))
-    # Files a previous build listed that this one does not are stale: remove them.
-    listed = {rel for a in artifacts for rel in a["files"].values()}
-    for entry in previous.values():
-        for rel in entry.get("files", {}).values():
-            # inside_folder: a damaged or hostile manifest names no file outside the output to remove.
-            if rel not in listed and inside_folder(rel, up=2) and (out_dir / rel).is_file():
-                remove(out_dir / rel)
-    write_text(out_dir / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-    return BuildResult(spec, out_dir, molds_dir, manifest,
-                       built=[p.name for p, _, _ in todo], cached=[p.name for p, _, _, r in plan if r],
+    publishing.enter_context(journal(w.out_dir, w.molds_dir))  # held until this returns; undone if it raises
+    w.timed("publish", w.publish_made)
+    for name in graph.order():
+        w.timed(name, getattr(w, name))
+    w.remove_stale()
+    write_text(w.out_dir / MANIFEST, json.dumps(w.manifest, indent=2, sort_keys=True) + "\n")
+    return BuildResult(w.spec, w.out_dir, w.molds_dir, w.manifest,
+                       built=[p.name for p, _, _ in w.todo], cached=[p.name for p, _, _, r in w.plan_parts if r],
                        seconds=time.perf_counter() - t0,
-                       part_seconds={n: r["seconds"]["total"] for n, r in results.items()},
-                       casts_built=[c.name for c in cast_todo], casts_cached=[c.name for c in casts if c.reuse])
+                       part_seconds={n: r["seconds"]["total"] for n, r in w.results.items()},
+                       stage_seconds=w.stages, made=w.made,
+                       casts_built=[c.name for c in w.cast_todo], casts_cached=[c.name for c in w.cast_plans if c.reuse])

@@ -59,7 +59,8 @@ def _imports_of(path: str, mtime_ns: int) -> frozenset[str]:
 def closure(*modules: str, root: Path | None = None) -> dict[str, Path]:
     """Every source file the modules run, by module name: a package given here stands for all
     its modules; then, transitively, every rimcad module they import (a package imported stands
-    for its ``__init__.py``)."""
+    for its ``__init__.py``), and every package above a module run (importing rimcad.a.b runs
+    rimcad/__init__.py and rimcad/a/__init__.py first)."""
     known = _modules(Path(root) if root is not None else Path(str(resources.files("rimcad"))))
     todo = [m for given in modules for m in _given(known, given)]
     found: dict[str, Path] = {}
@@ -69,6 +70,7 @@ def closure(*modules: str, root: Path | None = None) -> dict[str, Path]:
             continue  # seen, or a name imported from a module rather than a module
         found[module] = known[module]
         todo += sorted(_imports_of(str(known[module]), known[module].stat().st_mtime_ns))
+        todo += [module.rsplit(".", k)[0] for k in range(1, module.count(".") + 1)]
     return found
 
 
@@ -78,14 +80,20 @@ def _cached(modules: tuple[str, ...]) -> str:
 
 
 def code_digest(*modules: str, root: Path | None = None, cached: bool = True) -> str:
-    """A hash of the source of :func:`closure`'s files, names and bytes. Cached per process
-    for the installed package (its files do not change while a build runs)."""
+    """A hash of the source of :func:`closure`'s files, names and bytes, and of the files that
+    are not Python beside a package's ``__init__.py`` in it (rimcad/data's tables and the
+    slicer's profile, the report's viewer.js): code reads them as it reads its own source.
+    Cached per process for the installed package (its files do not change while a build runs)."""
     if cached and root is None:
         return _cached(modules)
     h = hashlib.sha256()
     for module, path in sorted(closure(*modules, root=root).items()):
         h.update(module.encode())
         h.update(path.read_bytes())
+        if path.name == "__init__.py":
+            for data in sorted(p for p in path.parent.iterdir() if p.is_file() and p.suffix not in (".py", ".pyc")):
+                h.update(data.name.encode())
+                h.update(data.read_bytes())
     return h.hexdigest()
 
 

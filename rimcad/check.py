@@ -11,6 +11,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from rimcad import graph
 from rimcad.errors import InputError, shorten
 from rimcad.folder import DETAIL_CHARS, MANIFEST, PARAMS_FILE, REPORT_FILE, check_files, read_manifest
 from rimcad.mesh.channels import check_features
@@ -140,7 +141,7 @@ def _report_and_plates(folder: Path, artifacts: list[dict], spec=None) -> list[F
                 from rimcad import slicer
 
                 spec = spec or load_hand(folder / PARAMS_FILE)
-                out += [Finding(entry["name"], *row) for row in slicer.verify(folder, entry, spec)]
+                out += [Finding(entry["name"], *row) for row in slicer.verify(folder, entry, spec, graph.code_key("slicing"))]
     return out
 
 

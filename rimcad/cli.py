@@ -63,7 +63,7 @@ def _main(argv: list[str] | None) -> int:
             print_summary(result)
             return 0
         if args.command in ("check", "sim"):
-            from rimcad.build import recover_folder
+            from rimcad.output_root import recover_folder
 
             recover_folder(Path(args.dir))  # a build killed while publishing there: its output undone first
         if args.command == "check":

@@ -239,12 +239,13 @@ def run_plates(path: str, jobs: list[tuple[str, Path, Path, Settings]]) -> list[
             tmp.unlink(missing_ok=True)
 
 
-def plate_key(entry: dict, plate: dict, spec, slicer: str) -> str:
+def plate_key(entry: dict, plate: dict, spec, slicer: str, code: str) -> str:
     """What one plate's slicing depends on: its bytes (the manifest's hash), the profile, its
-    group's settings, the slicer's version and this code."""
+    group's settings, the slicer's version and ``code``, the digest of the code that runs and
+    reads the slicer (rimcad.graph's)."""
     name = Path(plate["file"]).stem
     h = hashlib.sha256(profile_bytes())
-    h.update(Path(__file__).read_bytes())  # how this module runs and reads the slicer
+    h.update(code.encode())
     h.update(repr((slicer, entry["sha256"][name], settings_for(spec, plate["group"]))).encode())
     return h.hexdigest()
 
@@ -253,7 +254,7 @@ def _gcode_rel(plate_file: str) -> str:
     return str(Path(plate_file).with_suffix(".gcode"))
 
 
-def slice_build(entry: dict, out_dir: Path, spec, sha256) -> dict:
+def slice_build(entry: dict, out_dir: Path, spec, sha256, code: str) -> dict:
     """The plates' manifest entry with its slicing: each plate's reused when its key and G-code
     still hold, made when the slicer is installed, else marked skipped. Without a slicer, an
     earlier slicing of plates that have not changed since still stands (keyed by the slicer
@@ -269,7 +270,7 @@ def slice_build(entry: dict, out_dir: Path, spec, sha256) -> dict:
     records, jobs = {}, []
     for p in entry["plates"]:
         name = Path(p["file"]).stem
-        key = plate_key(base, p, spec, slicer) if slicer else None
+        key = plate_key(base, p, spec, slicer, code) if slicer else None
         rec = old.get(name, {})
         if key and rec.get("key") == key and rec.get("gcode") and sha256(out_dir / rec["gcode"]) == rec.get("sha256"):
             records[name] = rec
@@ -292,9 +293,10 @@ def slice_build(entry: dict, out_dir: Path, spec, sha256) -> dict:
     return {**base, "slicing": {"slicer": slicer, "profile": PROFILE, "plates": ordered}}
 
 
-def verify(folder: Path, entry: dict, spec) -> list[tuple[str, bool, str, bool]]:
+def verify(folder: Path, entry: dict, spec, code: str) -> list[tuple[str, bool, str, bool]]:
     """(check, ok, detail, skipped) rows: every plate sliced with no warning and its G-code's
-    figures the manifest's; a plate the build's slicing does not cover is sliced here."""
+    figures the manifest's; a plate the build's slicing does not cover is sliced here. ``code``:
+    the slicing's code digest, as :func:`plate_key` takes it."""
     folder = Path(folder)
     slicing = entry.get("slicing", {})
     records = {r["plate"]: r for r in slicing.get("plates", [])}
@@ -324,7 +326,7 @@ def verify(folder: Path, entry: dict, spec) -> list[tuple[str, bool, str, bool]]
             out.append((f"{name} sliced by the build", False,
                         Run(name, rec.get("returncode", -1), rec.get("warnings", []), None, rec.get("error", "")).detail(),
                         False))
-        if slicer is not None and (rec.get("key") != plate_key(entry, plate, spec, slicer) or not good):
+        if slicer is not None and (rec.get("key") != plate_key(entry, plate, spec, slicer, code) or not good):
             redo.append(plate)  # changed since, sliced by another version, or failed: slice it here
     if redo and path is None:
         out.append(("plates sliced", True, f"SKIPPED: {absent()} ({len(redo)} plate(s) the build's "

@@ -21,14 +21,14 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("skeleton", ("rimcad.skeleton",)),
     ("skins and mechanics", ("rimcad.skins", "rimcad.mechanics")),
     ("meshes", ("rimcad.mesh",)),
-    ("build folder", ("rimcad.folder",)),
+    ("build folder", ("rimcad.folder", "rimcad.output_root")),
     ("CAD", ("rimcad.cad",)),
     ("molds", ("rimcad.molds",)),
     ("model", ("rimcad.sim",)),
     ("slicer", ("rimcad.slicer",)),
     ("outputs", ("rimcad.console", "rimcad.reporting", "rimcad.plates", "rimcad.bom")),
     ("sizing", ("rimcad.sizing",)),
-    ("pipeline", ("rimcad.workers", "rimcad.build", "rimcad.check", "rimcad.cli", "rimcad.__main__")),
+    ("pipeline", ("rimcad.graph", "rimcad.workers", "rimcad.build", "rimcad.check", "rimcad.cli", "rimcad.__main__")),
 )
 
 

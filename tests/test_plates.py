@@ -17,6 +17,7 @@ from bad_inputs import set_key, write_variant
 from conftest import ROOT
 from outside import need
 from rimcad import slicer
+from rimcad import graph
 from rimcad.plates import (EDGE_MARGIN_MM, MIN_CONTACT_FRACTION, Placed, centre_of_mass, contact, read_3mf,
                            threemf_bytes, verify)
 
@@ -265,14 +266,14 @@ def test_check_slices_a_changed_plate_and_says_skip_without_a_slicer(build_copy,
     (build_copy / entry["plates"][0]["file"]).write_bytes(b"PK\x03\x04 not a zip")
     _, e = _entry(build_copy)
     e["sha256"]["plate_1"] = "0" * 64
-    rows = {r[0]: r for r in slicer.verify(build_copy, e, spec)}
+    rows = {r[0]: r for r in slicer.verify(build_copy, e, spec, graph.code_key("slicing"))}
     bad = rows.pop("plate_1 sliced by rimcad check")
     assert not bad[1] and "exit" in bad[2], bad
     assert sorted(rows) == [f"plate_{n} sliced by the build" for n in range(1, len(entry["plates"]) + 1)]
     assert all(ok for _, ok, _, _ in rows.values()), rows
     e["slicing"] = {"skipped": "prusa-slicer is not installed"}
     monkeypatch.setattr(slicer, "program", lambda: None)
-    rows = slicer.verify(build_copy, e, spec)
+    rows = slicer.verify(build_copy, e, spec, graph.code_key("slicing"))
     assert len(rows) == 1 and rows[0][3] and "SKIPPED: prusa-slicer is not installed" in rows[0][2]
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from outside import need
+from rimcad import graph
 from rimcad.folder import REPORT_FILE
 from rimcad.reporting.artifact import read_sim_results, referenced_files, report_key, write_sim_results
 
@@ -131,13 +132,13 @@ def test_simulation_results_are_kept_and_change_the_report(built, tmp_path):
 
     folder = tmp_path / "b"
     folder.mkdir()
-    key = report_key(built.spec, built.manifest["artifacts"], folder)
+    key = report_key(built.spec, built.manifest["artifacts"], folder, graph.code_key("report"))
     assert read_sim_results(folder) is None
     write_sim_results(folder, [Finding("sim/rim_hand.xml", "compiles", True, "21 bodies"),
                                Finding("sim/scene.xml", "power grip holds the can", False, "moved 12 mm")])
     results = read_sim_results(folder)
     assert results["ok"] is False and len(results["findings"]) == 2
-    assert report_key(built.spec, built.manifest["artifacts"], folder) != key
+    assert report_key(built.spec, built.manifest["artifacts"], folder, graph.code_key("report")) != key
     shown = sim_section(results, [])
     assert "2 checks, 1 failed (FAIL)" in shown and "<td>FAIL</td>" in shown and "moved 12 mm" in shown
     assert not list(folder.rglob("*.part"))  # written atomically

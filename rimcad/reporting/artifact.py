@@ -12,11 +12,10 @@ import hashlib
 import json
 import re
 from html import escape
-from importlib import resources
 from pathlib import Path
 
 from rimcad.folder import RENDER_DIR, REPORT_FILE, SIM_RESULTS
-from rimcad.cache import code_digest, file_sha256, reusable
+from rimcad.cache import file_sha256, reusable
 from rimcad.skeleton import Skeleton
 
 REPORT_DIR = "report"
@@ -56,15 +55,13 @@ def _render_files(folder: Path) -> list[str]:
     return sorted(f"{RENDER_DIR}/{p.name}" for p in d.glob("*.png")) if d.is_dir() else []
 
 
-def report_code_digest() -> str:
-    js = resources.files("rimcad.reporting").joinpath("viewer.js").read_bytes()
-    return hashlib.sha256((code_digest("rimcad.reporting") + hashlib.sha256(js).hexdigest()).encode()).hexdigest()
-
-
-def report_key(spec, artifacts: list[dict], folder: Path) -> str:
+def report_key(spec, artifacts: list[dict], folder: Path, code: str) -> str:
+    """What the report shows: the parameters, every artifact's files (by hash), the simulation's
+    results and pictures, and ``code`` (the digest of the code it runs and the viewer.js it
+    embeds, rimcad.graph's)."""
     h = hashlib.sha256()
     h.update(spec.sha256().encode())
-    h.update(report_code_digest().encode())
+    h.update(code.encode())
     for a in artifacts:
         h.update(json.dumps([a["name"], a.get("sha256", {})], sort_keys=True).encode())
     for rel in [SIM_RESULTS, *_render_files(folder)]:
@@ -72,11 +69,11 @@ def report_key(spec, artifacts: list[dict], folder: Path) -> str:
     return h.hexdigest()
 
 
-def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: dict | None) -> dict:
-    """Write (or keep) the report; return its manifest entry."""
+def build_report(out_dir: Path, skeleton: Skeleton, manifest: dict, previous: dict | None, code: str) -> dict:
+    """Write (or keep) the report; return its manifest entry. ``code``: see :func:`report_key`."""
     spec = skeleton.spec
     artifacts = manifest["artifacts"]
-    key = report_key(spec, artifacts, out_dir)
+    key = report_key(spec, artifacts, out_dir, code)
     if reusable(previous, key, out_dir):
         return previous
     from rimcad.atomic import write_bytes, write_text
