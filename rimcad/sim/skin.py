@@ -46,6 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from rimcad.skeleton.bodies import ray_of, segment_in_hand
+from rimcad.skins.palm import build_palm, segment_distance
+from rimcad.skins.sleeve import sleeves
 from rimcad.units import M_PER_MM
 
 # The contact bit of the palm pad's patches, which the test objects carry too (rimcad.sim.scene):
@@ -160,7 +162,7 @@ def _palm_pieces(skeleton, pad) -> list[SkinPiece]:
         centre = xz[core].mean(axis=0)
         ray, seg, frame = "palm", "carpal", np.eye(4)
         for name, (a, b, half, f) in movers.items():
-            if _segment_distance(centre, a, b) <= half:
+            if segment_distance(np.asarray(centre, dtype=float)[None], a, b)[0] <= half:
                 ray, seg, frame = name, "metacarpal", f
                 break
         inv = np.linalg.inv(frame)
@@ -168,12 +170,6 @@ def _palm_pieces(skeleton, pad) -> list[SkinPiece]:
         thick = float(np.max(outer[core] - inner[core]))
         out.append(SkinPiece(f"{pad.name}_{len(out)}", pad.name, ray, seg, body_pts, 0.0, thick, PALM_PATCH_MM))
     return out
-
-
-def _segment_distance(p, a, b) -> float:
-    e = b - a
-    t = float(np.clip(np.dot(p - a, e) / np.dot(e, e), 0.0, 1.0))
-    return float(np.linalg.norm(p - (a + t * e)))
 
 
 def _moving_metacarpals(skeleton) -> dict[str, tuple]:
@@ -197,8 +193,6 @@ _PADS: dict[str, object] = {}
 
 
 def _pad(skeleton):
-    from rimcad.skins.palm import build_palm
-
     key = skeleton.spec.sha256()
     if key not in _PADS:
         _PADS.clear()
@@ -208,8 +202,6 @@ def _pad(skeleton):
 
 def skin_pieces(skeleton) -> tuple[SkinPiece, ...]:
     """Every skin piece of the hand, sleeves first."""
-    from rimcad.skins.sleeve import sleeves
-
     pieces = [p for s in sleeves(skeleton) for p in _sleeve_pieces(skeleton, s)]
     return tuple(pieces + _palm_pieces(skeleton, _pad(skeleton)))
 

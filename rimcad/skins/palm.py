@@ -202,7 +202,8 @@ def _smoothstep(t: np.ndarray) -> np.ndarray:
     return t * t * (3 - 2 * t)
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Each point's (rows of ``p``) distance to the segment from ``a`` to ``b``."""
     e = b - a
     t = np.clip(((p - a) @ e) / (e @ e), 0.0, 1.0)
     return np.linalg.norm(p - (a + t[:, None] * e), axis=1)
@@ -285,7 +286,7 @@ def build_palm(skeleton: Skeleton) -> PalmGeometry:
         outward = np.array([e[1], -e[0]]) / np.linalg.norm(e)
         if outward[0] < -0.7:  # faces the wrist
             continue
-        d = np.minimum(d, _segment_distance(pts, a, b))
+        d = np.minimum(d, segment_distance(pts, a, b))
     thick = (p.edge_mm + (p.thickness_mm - p.edge_mm) * _smoothstep(d / p.rim_mm)).reshape(inner.shape)
     outer = np.maximum(_relax(inner, np.zeros_like(known), SMOOTHING_PASSES) + thick, inner + p.edge_mm)
     # The pocket: a slot from outside the wrist edge, its floor a wall above the inner face
