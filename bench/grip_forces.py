@@ -22,7 +22,7 @@ import mujoco
 
 from rimcad.sim import grip
 from rimcad.folder import SCENE_FILE
-from rimcad.sim.mjcf import read_build
+from rimcad.sim.build_folder import read_build
 
 WAYS = {"palm-up": grip.PALM_UP, "fingers down": grip.HOLD_GRAVITY}
 

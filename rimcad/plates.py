@@ -56,16 +56,16 @@ plates are filled shelf by shelf, tallest footprint first.
 from __future__ import annotations
 
 import hashlib
-import io
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from rimcad.folder import PLATES_DIR
 from rimcad.cache import reusable
 from rimcad.errors import InputError
+from rimcad.folder import PLATES_DIR
+from rimcad.mesh.threemf import read_3mf, threemf_bytes
 from rimcad.slicer import profile_value
 from rimcad.skeleton.frames import rot_z
 
@@ -96,17 +96,6 @@ HULL_MERGE_DEG = 1.0
 HULL_CANDIDATES = 24
 # Poses whose tilt differs by less than this keep the arcs equally well: the larger contact wins.
 TILT_TIE_DEG = 0.5
-_ZIP_DATE = (2026, 1, 1, 0, 0, 0)  # fixed, so a plate's bytes depend on its contents only
-CONTENT_TYPES = ('<?xml version="1.0" encoding="UTF-8"?>\n'
-                 '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'
-                 '<Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/>'
-                 '<Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>'
-                 '</Types>\n')
-RELS = ('<?xml version="1.0" encoding="UTF-8"?>\n'
-        '<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships">'
-        '<Relationship Target="/3D/3dmodel.model" Id="rel0" '
-        'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>\n')
-MODEL_NS = "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"
 
 
 @dataclass(frozen=True)
@@ -366,34 +355,6 @@ def layout(items: list[PrintItem], bed_mm: tuple[float, float], meshes: dict[str
     return plates
 
 
-def model_xml(title: str, placed: list[Placed]) -> str:
-    """The 3MF core model: one mesh object per part, every object on the build plate."""
-    out = ['<?xml version="1.0" encoding="UTF-8"?>\n',
-           f'<model unit="millimeter" xml:lang="en-US" xmlns="{MODEL_NS}">\n',
-           f' <metadata name="Title">{title}</metadata>\n <resources>\n']
-    for i, p in enumerate(placed, start=1):
-        out.append(f'  <object id="{i}" name="{p.name}" type="model"><mesh><vertices>\n')
-        out.append("".join(f'<vertex x="{x:.4f}" y="{y:.4f}" z="{z:.4f}"/>\n' for x, y, z in p.vertices))
-        out.append("</vertices><triangles>\n")
-        out.append("".join(f'<triangle v1="{a}" v2="{b}" v3="{c}"/>\n' for a, b, c in p.faces))
-        out.append("</triangles></mesh></object>\n")
-    out.append(" </resources>\n <build>\n")
-    out += [f'  <item objectid="{i}"/>\n' for i in range(1, len(placed) + 1)]
-    out.append(" </build>\n</model>\n")
-    return "".join(out)
-
-
-def threemf_bytes(title: str, placed: list[Placed]) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, text in (("[Content_Types].xml", CONTENT_TYPES), ("_rels/.rels", RELS),
-                           ("3D/3dmodel.model", model_xml(title, placed))):
-            info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            z.writestr(info, text.encode("utf-8"))
-    return buf.getvalue()
-
-
 def plates_key(items: list[PrintItem], bed_mm: tuple[float, float], code: str) -> str:
     """What the plates depend on: every mesh, how it must lie, the bed, the profile's first
     layer (what a contact is measured at), and this code."""
@@ -434,30 +395,6 @@ def _contact_entry(pose: Pose) -> dict:
     c = pose.contact
     return {"rule": pose.rule, "area_mm2": round(c.area_mm2, 2), "footprint_mm2": round(c.footprint_mm2, 2),
             "fraction": round(c.fraction, 4), "com_margin_mm": round(c.com_margin_mm, 3), "tilt_deg": round(pose.tilt_deg, 2)}
-
-
-def read_3mf(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """A plate read back: object name → (vertices, triangles). Checks the package's parts."""
-    import xml.etree.ElementTree as ET
-
-    with zipfile.ZipFile(path) as z:
-        names = set(z.namelist())
-        for required in ("[Content_Types].xml", "_rels/.rels", "3D/3dmodel.model"):
-            if required not in names:
-                raise ValueError(f"{path.name}: no {required}")
-        root = ET.fromstring(z.read("3D/3dmodel.model"))
-    ns = {"m": MODEL_NS}
-    if root.get("unit") != "millimeter":
-        raise ValueError(f"{path.name}: unit {root.get('unit')!r}, expected millimeter")
-    out = {}
-    for obj in root.findall("m:resources/m:object", ns):
-        v = np.array([[float(e.get(k)) for k in "xyz"] for e in obj.findall("m:mesh/m:vertices/m:vertex", ns)])
-        f = np.array([[int(e.get(k)) for k in ("v1", "v2", "v3")] for e in obj.findall("m:mesh/m:triangles/m:triangle", ns)])
-        out[obj.get("name")] = (v, f)
-    built = {int(i.get("objectid")) for i in root.findall("m:build/m:item", ns)}
-    if len(built) != len(out):
-        raise ValueError(f"{path.name}: {len(out)} objects, {len(built)} on the build plate")
-    return out
 
 
 @dataclass

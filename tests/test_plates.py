@@ -18,8 +18,8 @@ from conftest import ROOT
 from outside import need
 from rimcad import slicer
 from rimcad import graph
-from rimcad.plates import (EDGE_MARGIN_MM, MIN_CONTACT_FRACTION, Placed, centre_of_mass, contact, read_3mf,
-                           threemf_bytes, verify)
+from rimcad.mesh.threemf import read_3mf, threemf_bytes
+from rimcad.plates import EDGE_MARGIN_MM, MIN_CONTACT_FRACTION, Placed, centre_of_mass, contact, verify
 
 
 @pytest.fixture(scope="module")

@@ -96,7 +96,7 @@ def test_every_mold_set_casts_its_skin_and_every_skin_fits(report):
 def test_the_model_compiles_and_its_fingertips_follow_the_skeleton(extreme):
     from rimcad.sim import checks as simchecks
     from rimcad.folder import HAND_FILE
-    from rimcad.sim.mjcf import read_build
+    from rimcad.sim.build_folder import read_build
 
     _, result = extreme
     build = read_build(result.out_dir)
@@ -118,7 +118,7 @@ def test_the_small_thumbs_tendons_pull_and_its_palm_squeezes_as_the_default_does
         pytest.skip("the claim is about the smallest thumb")
     from rimcad.sim import checks as simchecks
     from rimcad.folder import HAND_FILE
-    from rimcad.sim.mjcf import read_build
+    from rimcad.sim.build_folder import read_build
 
     build = read_build(result.out_dir)
     _, models = simchecks.check_compiles(build)
@@ -134,7 +134,7 @@ def test_a_left_hands_joints_carry_lh_names_and_flex_toward_the_palm(extreme):
 
     from rimcad.sim import checks as simchecks
     from rimcad.folder import HAND_FILE
-    from rimcad.sim.mjcf import read_build
+    from rimcad.sim.build_folder import read_build
     from rimcad.sim.state import set_pose
 
     name, result = extreme

@@ -26,7 +26,7 @@ from rimcad.sim import checks as simchecks
 from rimcad.sim import grip, run_checks, scene, state, write_sim
 from rimcad.folder import HAND_FILE, SCENE_FILE
 from rimcad.sim.hinges import HELPERS, cmc_hinges, relative_pose, rolling_hinges, thumb_hinges, thumb_relative_pose
-from rimcad.sim.mjcf import read_build
+from rimcad.sim.build_folder import read_build
 from rimcad.sim.objects import OBJECTS
 from rimcad.sim.scene import MOUNT
 from rimcad.skeleton.bodies import tendon_points

@@ -37,7 +37,8 @@ from rimcad.mechanics import nitinol
 from rimcad.mesh.validity import Finding
 from rimcad.sim import model_test, scheme, state
 from rimcad.sim.grasp_checks import check_grip, check_palm_compression, check_payload
-from rimcad.sim.mjcf import BuildFolder, hand_model, read_build, skin_layout
+from rimcad.sim.build_folder import BuildFolder, read_build
+from rimcad.sim.mjcf import hand_model, skin_layout
 from rimcad.sim.objects import OBJECTS
 from rimcad.sim.rays import (Ray, coupling_errors_deg, in_palm_frame, joint_grid, load_mujoco, ray_tendons, rays,
                              skeleton_moment_arm_m, tendon_jacobian)

@@ -12,7 +12,8 @@ import numpy as np
 from rimcad.folder import HAND_FILE, SCENE_FILE, SIM_DIR
 from rimcad.mesh.validity import Finding
 from rimcad.sim import grip, scheme, state
-from rimcad.sim.mjcf import HAND_FRICTION, BuildFolder
+from rimcad.sim.build_folder import BuildFolder
+from rimcad.sim.mjcf import HAND_FRICTION
 from rimcad.sim.objects import CAN, object_named
 from rimcad.sim.rays import load_mujoco
 from rimcad.sim.scene import rest_on_hand

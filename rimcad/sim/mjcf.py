@@ -55,19 +55,18 @@ from pathlib import Path
 import numpy as np
 
 from rimcad.atomic import write_text
-from rimcad.errors import InputError
-from rimcad.folder import HAND_FILE, MANIFEST, SCENE_FILE, SIM_DIR, read_manifest
+from rimcad.folder import HAND_FILE, SCENE_FILE
 from rimcad.mechanics import nitinol
-from rimcad.params import load_hand
 from rimcad.params.schema import FINGER_JOINTS, THUMB_JOINTS, HandSpec
 from rimcad.sim import scene, scheme, skin
+from rimcad.sim.build_folder import BuildFolder, modelled_parts, read_build
 from rimcad.sim.hinges import HELPERS, RollingHinges, cmc_hinges, rolling_hinges, thumb_hinges
 from rimcad.sim.objects import CAN, object_named
 from rimcad.sim.scene import MOUNT
 from rimcad.sim.skin import PAD_CONTACT_BIT
 from rimcad.sim.xml import compile_text, fmt, metres, place, sub, vec
 from rimcad.skeleton.bodies import ray_of, tendon_points, tendon_routes, tip_in_distal_mm
-from rimcad.skeleton import SEGMENTS, Skeleton, build_skeleton
+from rimcad.skeleton import SEGMENTS, Skeleton
 from rimcad.skeleton.finger import JOINT_SEGMENTS, FingerSkeleton
 from rimcad.skeleton.frames import apply
 from rimcad.skeleton.thumb import THUMB_JOINT_SEGMENTS, THUMB_SEGMENTS, ThumbSkeleton
@@ -143,69 +142,6 @@ OTHER_TENDON_RGBA = (0.3, 0.7, 0.3, 1.0)  # the thumb's thenar tendons
 SITE_RGBA = (0.95, 0.75, 0.1, 1.0)
 SKIN_RGBA = (0.93, 0.74, 0.64, 0.55)
 
-
-# -- reading a build folder -----------------------------------------------------------------
-
-@dataclass(frozen=True)
-class BuildFolder:
-    folder: Path
-    manifest: dict
-    spec: HandSpec
-    skeleton: Skeleton
-    stl: dict[str, Path]  # part name → absolute STL path
-    skins: dict[str, dict]  # skin artifact name → its manifest entry (mass_g, volume_mm3, frame)
-
-    @property
-    def sim_dir(self) -> Path:
-        return self.folder / SIM_DIR
-
-
-def read_build(build_dir: Path) -> BuildFolder:
-    """The manifest, parameters, skeleton and STL paths of a build; InputError if incomplete."""
-    folder = Path(build_dir)
-    path = folder / MANIFEST
-    if not path.is_file():
-        raise InputError("not a build folder: no manifest.json", file=str(folder),
-                         allowed="a folder written by rimcad build, e.g. out/rim_hand")
-    # Read as rimcad check reads it: a damaged manifest is refused, one naming a file outside
-    # the folder ('params_file: /etc/passwd') too, before anything it names is opened.
-    manifest, artifacts, problems = read_manifest(folder)
-    if manifest is None or problems:
-        raise InputError(f"damaged manifest: {problems[0].detail}", file=str(path),
-                         allowed="a manifest written by rimcad build (run rimcad build again)")
-    params = folder / manifest["params_file"]
-    parts = {a["name"]: a for a in artifacts if a["kind"] == "part"}
-    spec = load_hand(params)
-    if spec.sha256() != manifest.get("params_sha256"):
-        raise InputError("the parameters do not match the manifest's params_sha256", file=str(params),
-                         allowed="the params.resolved.yaml written with this manifest (rebuild the hand)")
-    skeleton = build_skeleton(spec)
-    stl = {}
-    for part in modelled_parts(skeleton):
-        entry = parts.get(part.name)
-        rel = (entry or {}).get("files", {}).get("stl")
-        if not rel or not (folder / rel).is_file():
-            raise InputError(f"part {part.name} has no STL file", file=str(path),
-                             allowed="a complete build: run rimcad build again")
-        stl[part.name] = (folder / rel).resolve()
-    dirs = {p.parent for p in stl.values()}
-    if len(dirs) != 1:
-        raise InputError("the part STL files are in more than one folder", file=str(path),
-                         allowed="one parts/ folder, as rimcad build writes it")
-    skins = {a["name"]: a for a in artifacts if a["kind"] == "skin"}
-    want = {p.skin for p in skin.skin_pieces(skeleton)}
-    if not want <= set(skins):
-        raise InputError(f"the manifest lists no skin {sorted(want - set(skins))}", file=str(path),
-                         allowed="a build with its skins (rimcad build writes them): run rimcad build again")
-    return BuildFolder(folder, manifest, spec, skeleton, stl, skins)
-
-
-def modelled_parts(skeleton: Skeleton) -> list:
-    """The parts this model places: the carpal block, the four finger rays and the thumb."""
-    return [skeleton.carpal, *skeleton.finger_parts(), *skeleton.thumb_parts()]
-
-
-# -- the joints -----------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class Named:

@@ -53,7 +53,7 @@ def _draw(build_dir: Path) -> list[Path]:
 
     from rimcad.atomic import write_bytes
     from rimcad.sim import grip, scheme
-    from rimcad.sim.mjcf import read_build
+    from rimcad.sim.build_folder import read_build
     from rimcad.sim.objects import CAN, OBJECTS
 
     build = read_build(build_dir)
