@@ -135,12 +135,17 @@ def test_simulation_results_are_kept_and_change_the_report(built, tmp_path):
     key = report_key(built.spec, built.manifest["artifacts"], folder, graph.code_key("report"))
     assert read_sim_results(folder) is None
     write_sim_results(folder, [Finding("sim/rim_hand.xml", "compiles", True, "21 bodies"),
-                               Finding("sim/scene.xml", "power grip holds the can", False, "moved 12 mm")])
+                               Finding("sim/scene.xml", "power grip holds the can", False, "moved 12 mm",
+                                       value=12.0, limit=10.0, unit="mm", figures={"palm-up held mm": 12.0,
+                                                                                  "soft over rigid": float("inf")})])
     results = read_sim_results(folder)
     assert results["ok"] is False and len(results["findings"]) == 2
     assert report_key(built.spec, built.manifest["artifacts"], folder, graph.code_key("report")) != key
     shown = sim_section(results, [])
     assert "2 checks, 1 failed (FAIL)" in shown and "<td>FAIL</td>" in shown and "moved 12 mm" in shown
+    # The judged figure and its limit come from the finding's fields, not its words.
+    assert "<td>12 mm (limit 10 mm)</td>" in shown
+    assert results["findings"][1]["figures"] == {"palm-up held mm": 12.0}  # an infinite figure is not JSON
     assert not list(folder.rglob("*.part"))  # written atomically
 
 

@@ -130,23 +130,27 @@ def test_every_check_of_the_list_was_run(findings):
 
 
 def test_pull_numbers_are_in_the_findings(findings, hand):
-    """The details carry the measured numbers (the report is made of them)."""
+    """The findings carry the measured numbers as fields (the report and the console read
+    them), each with its limit and unit, and the details say them in words."""
     reach = [f for f in findings if f.check.startswith("flexion pull reaches")]
-    assert all(re.search(r"(PIP|IP) \d+\.\d°", f.detail) and "ramp reached the bar at" in f.detail for f in reach)
+    assert reach and all(f.unit == "°" and f.value >= f.limit > 0 and "force at the bar N" in f.figures
+                         and "ramp reached the bar at" in f.detail for f in reach)
     coupling = [f for f in findings if f.check.endswith("rolling coupling holds")]
-    errors = [float(re.search(r"largest helper error ([\d.]+)°", f.detail).group(1)) for f in coupling]
-    assert len(errors) == hand.ntendon >= 2 * len(RAYS)  # one pull per tendon
-    assert max(errors) < simchecks.COUPLING_TOLERANCE_DEG
+    assert len(coupling) == hand.ntendon >= 2 * len(RAYS)  # one pull per tendon
+    assert all(f.limit == simchecks.COUPLING_TOLERANCE_DEG and f.unit == "°" for f in coupling)
+    assert max(f.value for f in coupling) < simchecks.COUPLING_TOLERANCE_DEG
+    assert all(f"largest helper error {f.value:.3f}°" in f.detail for f in coupling)
     (g,) = [f for f in findings if f.check == "power grip holds the can palm-up and fingers down, slack tendons lose it"]
-    held = re.search(r"the can moved palm-up ([\d.]+) mm .*; fingers down ([\d.]+) mm", g.detail)
-    slack = re.search(r"every tendon slack: palm-up ([\d.]+) mm, fingers down ([\d.]+) mm", g.detail)
-    assert max(map(float, held.groups())) < grip.MAX_MOVE_MM < min(map(float, slack.groups()))  # held by the grip
+    held = [g.figures[f"{w} held mm"] for w in ("palm-up", "fingers down")]
+    slack = [g.figures[f"{w} slack mm"] for w in ("palm-up", "fingers down")]
+    assert max(held) == g.value < g.limit == grip.MAX_MOVE_MM < min(slack)  # held by the grip, lost when slack
     (r,) = [f for f in findings if f.check == "power grip holds from 200 mA to the servos' stall"]
-    moves = [(float(f), float(u), float(d)) for f, u, d in re.findall(r"([\d.]+) N ([\d.]+) / ([\d.]+) mm", r.detail)]
-    assert [f for f, _, _ in moves][-1] == pytest.approx(50.0) and len(moves) == 1 + len(grip.FORCE_STEPS) + 1
-    assert max(max(u, d) for _, u, d in moves) < grip.MAX_MOVE_MM
+    forces = sorted({float(k.split(" at ")[1].split(" N")[0]) for k in r.figures})
+    assert forces[-1] == pytest.approx(50.0) and len(forces) == 1 + len(grip.FORCE_STEPS) + 1
+    assert max(r.figures.values()) == r.value < grip.MAX_MOVE_MM
     (pay,) = [f for f in findings if f.check == "payload: the soft palm holds more than the can"]
-    assert re.search(r"soft palm \d+ g .*rigid palm .* (\d+ g|under \d+ g); soft over rigid [\d.]+", pay.detail)
+    assert pay.unit == "g" and pay.value == pay.figures["soft palm g"] > pay.limit > 0
+    assert {"rigid palm g", "soft over rigid"} <= set(pay.figures)
 
 
 # -- the written model against the contracts ----------------------------------------------------
@@ -604,7 +608,7 @@ def test_hold_check_catches_keys_without_their_tensions(model):
     for k in ("functional", "pinch", "power_grip"):
         f = found[f"keyframe {k} holds for 1 s"]
         assert not f.ok, f.detail
-        assert float(re.search(r"largest joint move ([\d.]+)°", f.detail).group(1)) > 10 * model_test.HOLD_JOINT_DEG
+        assert f.value > 10 * f.limit == 10 * model_test.HOLD_JOINT_DEG
 
 
 def test_hold_check_catches_a_can_that_cannot_rest_where_the_key_puts_it(model):

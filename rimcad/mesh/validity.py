@@ -4,7 +4,7 @@ accepted by manifold3d."""
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import manifold3d
@@ -20,11 +20,20 @@ VOLUME_TOLERANCE = 0.01
 
 @dataclass(frozen=True)
 class Finding:
+    """One check's result. ``detail`` says it in words; the figures are also fields, so the
+    console, the report and the tests read numbers, not prose: ``value`` is the figure judged,
+    ``limit`` the bar it is judged against (both in ``unit``), ``figures`` every other figure the
+    check measured, by a name that carries its unit."""
+
     artifact: str
     check: str
     ok: bool
     detail: str
     skipped: bool = False  # not run (a missing outside program): fails nothing, passes nothing
+    value: float | None = None
+    limit: float | None = None
+    unit: str = ""
+    figures: dict[str, float] = field(default_factory=dict, compare=False)
 
 
 STL_HEADER_BYTES = 84  # 80 bytes of header, then the triangle count (uint32, little-endian)

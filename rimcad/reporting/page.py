@@ -95,18 +95,26 @@ def bom_tables(bom_text: str) -> str:
     return "".join(out)
 
 
+def measured(finding: dict) -> str:
+    """A finding's judged figure and its limit, from its fields ("" for a check without one)."""
+    value, limit, unit = finding.get("value"), finding.get("limit"), finding.get("unit", "")
+    if value is None:
+        return ""
+    return f"{value:.4g} {unit}".strip() + ("" if limit is None else f" (limit {limit:.4g} {unit})".replace(" )", ")"))
+
+
 def sim_section(results: dict | None, render_files: list[str]) -> str:
     if results is None:
         return ('<p class="note" id="sim-missing">No simulation results in this build folder: run '
                 '<code>rimcad sim DIR</code>, then <code>rimcad build</code> again to show them here.</p>')
     findings = results["findings"]
     failed = sum(not f["ok"] for f in findings)
-    rows = [(f["artifact"], f["check"], "ok" if f["ok"] else "FAIL", f["detail"]) for f in findings]
+    rows = [(f["artifact"], f["check"], "ok" if f["ok"] else "FAIL", measured(f), f["detail"]) for f in findings]
     pics = "".join(f'<figure><img src="{escape(f)}" width="480" alt="{escape(f)}"><figcaption>{escape(f)}</figcaption>'
                    f'</figure>' for f in render_files)
     return (f'<p id="sim-results">{len(findings)} checks, {failed} failed ({"PASS" if results["ok"] else "FAIL"}), '
             f'from <code>{escape(results["file"])}</code>.</p>'
-            + table(("artifact", "check", "result", "detail"), rows)
+            + table(("artifact", "check", "result", "measured", "detail"), rows)
             + (f'<div class="grid">{pics}</div>' if pics else ""))
 
 

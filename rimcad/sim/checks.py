@@ -292,10 +292,14 @@ def check_pulls(model, build: BuildFolder) -> tuple[list[Finding], list[Pull]]:
                 rom = math.degrees(ray.ranges_rad[drive][1])
                 reached = p.held_deg[drive] / rom
                 at_bar = "never" if p.force_at_bar_n is None else f"{p.force_at_bar_n:.1f} N"
+                figures = {f"{j} deg": p.held_deg[j] for j in ray.shown}
+                if p.force_at_bar_n is not None:
+                    figures["force at the bar N"] = p.force_at_bar_n
                 out.append(Finding(art, f"{tendon} pull reaches {ROM_FRACTION:.0%} of the {drive.upper()} range",
                                    reached >= ROM_FRACTION and ok_run,
                                    f"at {force:g} N: {angles} ({reached:.1%} of {rom:g}°); "
-                                   f"a slow ramp reached the bar at {at_bar}"))
+                                   f"a slow ramp reached the bar at {at_bar}",
+                                   value=p.held_deg[drive], limit=ROM_FRACTION * rom, unit="°", figures=figures))
             else:
                 ok, said = thenar_reach(ray, tendon, p)
                 out.append(Finding(art, f"{tendon} pull turns the CMC 1 as its moment arms say", ok and ok_run,
@@ -305,23 +309,28 @@ def check_pulls(model, build: BuildFolder) -> tuple[list[Finding], list[Pull]]:
                 want = ray.skel.dip_per_pip
                 out.append(Finding(art, "flexion pull: DIP follows the PIP at 2/3",
                                    abs(ratio - want) <= DIP_PER_PIP_TOLERANCE,
-                                   f"DIP/PIP {ratio:.4f}, want {want:.4f} ± {DIP_PER_PIP_TOLERANCE:g}"))
+                                   f"DIP/PIP {ratio:.4f}, want {want:.4f} ± {DIP_PER_PIP_TOLERANCE:g}",
+                                   value=abs(ratio - want), limit=DIP_PER_PIP_TOLERANCE, figures={"DIP/PIP": ratio}))
             if tendon in ray.leaves:
                 keep = ray.leaves[tendon]
                 still = max(abs(p.held_deg[j]) for j in keep)
                 out.append(Finding(art, f"{tendon} pull leaves the {' and '.join(j.upper() for j in keep)}",
                                    still <= RETURN_TOLERANCE_DEG,
                                    ", ".join(f"{j.upper()} {p.held_deg[j]:.2f}°" for j in keep)
-                                   + f" (limit {RETURN_TOLERANCE_DEG:g}°: it crosses only the {drive.upper()})"))
+                                   + f" (limit {RETURN_TOLERANCE_DEG:g}°: it crosses only the {drive.upper()})",
+                                   value=still, limit=RETURN_TOLERANCE_DEG, unit="°"))
             back = p.return_s is not None and p.return_s <= RETURN_TIME_S
             when = (f"every joint within {RETURN_TOLERANCE_DEG:g}° after {p.return_s:.3f} s" if p.return_s is not None
                     else f"not within {RETURN_TOLERANCE_DEG:g}° after {RETURN_TIME_S:g} s")
             out.append(Finding(art, f"{tendon} released: back to neutral", back and not p.warnings,
-                               f"{when} (limit {RETURN_TIME_S:g} s); warnings {p.warnings or 'none'}"))
+                               f"{when} (limit {RETURN_TIME_S:g} s); warnings {p.warnings or 'none'}",
+                               value=p.return_s, limit=RETURN_TIME_S, unit="s"))
             out.append(Finding(art, f"{tendon} at full load: rolling coupling holds",
                                p.rolling_error_deg <= COUPLING_TOLERANCE_DEG and ok_run,
                                f"largest helper error {p.rolling_error_deg:.3f}° (limit {COUPLING_TOLERANCE_DEG:g}°),"
-                               f" DIP coupling error {p.dip_error_deg:.3f}°, {force:g} N applied at once"))
+                               f" DIP coupling error {p.dip_error_deg:.3f}°, {force:g} N applied at once",
+                               value=p.rolling_error_deg, limit=COUPLING_TOLERANCE_DEG, unit="°",
+                               figures={"DIP coupling error deg": p.dip_error_deg, "force N": force}))
     return out, pulls
 
 

@@ -101,8 +101,15 @@ def check_grip(model, build: BuildFolder) -> tuple[list[Finding], grip.Grip]:
                                 f"{swept[('fingers down', f)].hold_move_mm:.2f} mm" for f in forces)
                     + f" (limit {grip.MAX_MOVE_MM:g} mm; worst {worst[0][0]} at {worst[0][1]:.1f} N)")
     where = f"{SIM_DIR}/{SCENE_FILE}"
-    return [Finding(where, "power grip holds the can palm-up and fingers down, slack tendons lose it", ok, detail),
-            Finding(where, "power grip holds from 200 mA to the servos' stall", range_ok, range_detail)], held["fingers down"]
+    figures = {**{f"{w} held mm": g.hold_move_mm for w, g in held.items()},
+               **{f"{w} slack mm": g.hold_move_mm for w, g in slack.items()}}
+    swept_figures = {f"{w} at {f:g} N mm": swept[(w, f)].hold_move_mm for f in forces for w in ways}
+    return [Finding(where, "power grip holds the can palm-up and fingers down, slack tendons lose it", ok, detail,
+                    value=max(g.hold_move_mm for g in held.values()), limit=grip.MAX_MOVE_MM, unit="mm",
+                    figures=figures),
+            Finding(where, "power grip holds from 200 mA to the servos' stall", range_ok, range_detail,
+                    value=worst[1].hold_move_mm, limit=grip.MAX_MOVE_MM, unit="mm", figures=swept_figures)], \
+        held["fingers down"]
 
 
 def check_payload(model, build: BuildFolder) -> list[Finding]:
@@ -132,7 +139,10 @@ def check_payload(model, build: BuildFolder) -> list[Finding]:
                     f"(the can alone {can * 1e3:.0f} g), rigid palm (the palm skin's shape, rigid, PLA friction "
                     f"{grip.PLA_FRICTION:g}, CMC 4 and 5 straight) {text(rigid)}; soft over rigid "
                     f"{'> ' + format(held(soft) / can, '.1f') if ratio == float('inf') else format(ratio, '.2f')} "
-                    f"(the paper: more than 2; not reproduced at this force)")]
+                    f"(the paper: more than 2; not reproduced at this force)",
+                    value=held(soft) * 1e3, limit=can * 1e3, unit="g",
+                    figures={"soft palm g": held(soft) * 1e3, "rigid palm g": held(rigid) * 1e3,
+                             "soft over rigid": ratio})]
 
 
 def check_palm_compression(model, build: BuildFolder) -> list[Finding]:
@@ -175,4 +185,7 @@ def check_palm_compression(model, build: BuildFolder) -> list[Finding]:
                     f"32 N (limit ±{COMPRESSION_TOLERANCE:.0%}); the {COMPRESSION_RAYS[1]} CMC at its "
                     f"{math.degrees(top):g}° stop from {'—' if stop_at is None else f'{stop_at:g} N'} on, beyond it "
                     f"the give of the joint limits and rolling constraints: the model's palm is soft to its stop "
-                    f"and hard beyond, where the paper's force rises over the whole 18 mm")]
+                    f"and hard beyond, where the paper's force rises over the whole 18 mm",
+                    value=abs(squeeze - PAPER_COMPRESSION_MM), limit=COMPRESSION_TOLERANCE * PAPER_COMPRESSION_MM,
+                    unit="mm", figures={**{f"squeeze at {f:g} N mm": c for f, c in zip(COMPRESSION_FORCES_N, curve)},
+                                        "breadth mm": start / M_PER_MM})]

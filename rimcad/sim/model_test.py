@@ -122,7 +122,9 @@ def check_keys_hold(model, file: str) -> list[Finding]:
                            f"reset to the key, its tendons at {tension.min():.2f} to {tension.max():.2f} N: "
                            f"largest joint move {h.joint_deg:.3f}° "
                            f"({h.joint}; limit {HOLD_JOINT_DEG:g}°), largest object move {h.body_mm:.3f} mm "
-                           f"({h.body}; limit {HOLD_OBJECT_MM:g} mm); {_warned(h.warnings, h.finite)}"))
+                           f"({h.body}; limit {HOLD_OBJECT_MM:g} mm); {_warned(h.warnings, h.finite)}",
+                           value=h.joint_deg, limit=HOLD_JOINT_DEG, unit="°",
+                           figures={"object move mm": h.body_mm, "object limit mm": HOLD_OBJECT_MM}))
     return out
 
 
