@@ -2,10 +2,12 @@
 
 Each artifact declares the artifacts whose files it reads, the parameters it reads, and the
 modules it runs (with every rimcad module they import, followed by :mod:`rimcad.cache`, not
-listed by hand). Its cache key is made of exactly those: its code's digest, the parameters'
-values, and what it reads of the artifacts before it (their keys, or the hashes of their files
-where it reads files). So an edit to a module rebuilds the artifacts that run it, and the ones
-after them only if what they read changed. ``rimcad build`` walks the graph in :func:`order`.
+listed by hand). Its cache key is made of those: its code's digest (:func:`code_key`), the
+values it reads of the parameters (a part's and a skin's through their geometry's digest, the
+model and the report through the whole set's hash), and what it reads of the artifacts before
+it (their keys, or the hashes of their files where it reads files). So an edit to a module
+rebuilds the artifacts that run it, and the ones after them only if what they read changed.
+``rimcad build`` walks the graph in :func:`order` (rimcad.build).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from rimcad.cache import closure, code_digest
+from rimcad.cache import code_digest
 
 
 @dataclass(frozen=True)
@@ -67,17 +69,3 @@ def order(artifacts: tuple[Artifact, ...] = ARTIFACTS) -> list[str]:
 def code_key(name: str, root: Path | None = None) -> str:
     """The digest of the code an artifact runs (rimcad.cache.code_digest of its modules)."""
     return code_digest(*BY_NAME[name].code, root=root)
-
-
-def runs(name: str, root: Path | None = None) -> set[str]:
-    """Every module an artifact runs."""
-    return set(closure(*BY_NAME[name].code, root=root))
-
-
-def downstream(names: set[str]) -> set[str]:
-    """The artifacts that read any of ``names``, directly or through others (``names`` included)."""
-    out = set(names)
-    for name in order():
-        if out & set(BY_NAME[name].reads):
-            out.add(name)
-    return out
