@@ -14,6 +14,7 @@ Each check has a put-back: the defect it guards, put back, makes it fail.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 import re
 
@@ -76,7 +77,9 @@ def press(model, gid, solref=None, solimp=None) -> dict:
     that one contact. ``solref``/``solimp`` replace the piece's own (put-back tests).
 
     Returns the steady penetration (m, the contact's distance below its margin), MuJoCo's
-    impedance there, the contact's solref and solimp, and how far it moved while settling."""
+    impedance there, the contact's solref and solimp, how far it moved while settling, and
+    gravity's part along the contact's normal (``a0``: the ball rests on a hull face, which may
+    lean a little, friction holding the rest)."""
     verts = _piece_vertices_m(model, gid)
     world = np.column_stack([verts[:, 0], -verts[:, 2], verts[:, 1]])  # body +y → world +z
     top = world[np.argmax(world[:, 2])]
@@ -114,7 +117,8 @@ def press(model, gid, solref=None, solimp=None) -> dict:
     row = c.efc_address
     return {"pen": float(pen), "moved": float(abs(first[0] - c.dist) / pen), "imp": float(d.efc_KBIP[row, 2]),
             "solref": c.solref.copy(), "solimp": c.solimp.copy(), "weight": float(mass * -m.opt.gravity[2]),
-            "g": float(-m.opt.gravity[2]), "mass": mass, "radius": radius}
+            "g": float(-m.opt.gravity[2]), "a0": float(np.dot(m.opt.gravity, c.frame[:3])), "mass": mass,
+            "radius": radius}
 
 
 @pytest.fixture(scope="module")
@@ -184,8 +188,10 @@ def test_skin_press_rests_at_mujocos_penetration_for_the_models_solref(presses, 
     """The measurement itself: every sleeve piece, pressed by the can's weight, settles (it moves
     under 1e-6 of its depth between 1 s and 2 s), on its own contact parameters (the skin's
     priority wins over the ball's), at the rest penetration MuJoCo documents for them,
-    r = (1 − d)·g·d_w²·τ²/d² with d MuJoCo's impedance at r (Modeling → Solver parameters), to
-    1e-6. Whatever the pressed depth is, it is the depth of these solref and solimp."""
+    r = (1 − d)·a0·d_w²·τ²/d² with d MuJoCo's impedance at r (Modeling → Solver parameters) and
+    a0 gravity along the contact's normal, to 1e-7. Whatever the pressed depth is, it is the
+    depth of these solref and solimp. (With g for a0 the depth is 1 − cos θ short where the
+    face the ball rests on leans by θ: 1.5e-6 on the middle phalanges' pieces, θ = 1.7 mrad.)"""
     for gid, _, _ in sleeve_pieces:
         p, name = presses[gid], scene.geom(gid).name
         assert p["moved"] < SETTLED_REL, name
@@ -193,17 +199,10 @@ def test_skin_press_rests_at_mujocos_penetration_for_the_models_solref(presses, 
         assert tuple(p["solimp"]) == pytest.approx(tuple(scene.geom_solimp[gid]), rel=1e-12), name
         assert p["imp"] == pytest.approx(mujoco_impedance(p["solimp"], p["pen"]), rel=1e-9), name
         tau, zeta = p["solref"]
-        documented = (1 - p["imp"]) * p["g"] * (p["solimp"][1] * tau * zeta / p["imp"]) ** 2
-        assert p["pen"] == pytest.approx(documented, rel=1e-6), name  # measured: within 2e-7
+        documented = (1 - p["imp"]) * p["a0"] * (p["solimp"][1] * tau * zeta / p["imp"]) ** 2
+        assert p["pen"] == pytest.approx(documented, rel=1e-7), name  # measured: 8e-10 (τ = √(m/K): 1.1e-8)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "rimcad.sim.skin.skin_contact sets τ = √(m_can/K), the time constant of a pure spring, but "
-    "its solimp (0.9 to 0.95) makes 90 % of MuJoCo's contact a hard constraint: the can rests at "
-    "(1 − d)·d_w²/d² = 0.111 of m·g/K on every sleeve piece (index proximal 0.0608 mm for "
-    "0.5470 mm), each skin about 9 times stiffer than E·A/t; the distal pieces' K also takes the "
-    "2 mm wall for the fingertip's 4 mm of wall and pad (0.078 of m·g/K, index distal 0.0788 mm "
-    "for 1.0047 mm)"))
 def test_a_can_resting_on_a_skin_piece_sinks_by_its_weight_over_e_a_over_t(presses, sleeve_pieces, scene,
                                                                              default_spec):
     """What the design means (rimcad.sim.skin): each sleeve piece a spring K = E·A/t for a body of
@@ -215,20 +214,75 @@ def test_a_can_resting_on_a_skin_piece_sinks_by_its_weight_over_e_a_over_t(press
     strip's chord) costs 0.3 %, and a modulus or a thickness off by 2× moves the depth by 100 %
     or 41 %.
 
-    Why it fails today: with positive solref MuJoCo rests a body, whatever its mass, at
+    What it guards: with positive solref MuJoCo rests a body, whatever its mass, at
     r = (1 − d)·g·d_w²·τ²/d² (Modeling → Solver parameters; the test above measures exactly
-    that). With τ = √(m/K) this is (1 − d)·d_w²/d² of m·g/K, 0.111 at the skins' d ≈ 0.90. The
-    impedance raised toward 1 does not bring the spring back, it stiffens it: the spring needs
-    d → 0, or τ scaled by d/(d_w·√(1 − d)) at the can's depth (:func:`rest_solref`)."""
+    that). With τ = √(m/K), a pure spring's, this is (1 − d)·d_w²/d² of m·g/K, 0.111 at the
+    skins' d ≈ 0.90 (the model before rimcad.sim.skin took τ at the can's depth: index proximal
+    0.0608 mm for 0.5470 mm), and the distal pieces' K took the 2 mm wall for the fingertip's
+    4 mm of wall and pad (0.078 of m·g/K); test_the_skin_contact_check_catches_a_put_back_defect
+    puts both back. The impedance raised toward 1 does not bring the spring back, it stiffens
+    it: the spring needs d → 0, or τ scaled by d/(d_w·√(1 − d)) at the can's depth
+    (:func:`rest_solref`), which rimcad.sim.skin.skin_contact does."""
+    check_rests_at_weight_over_stiffness(default_spec, scene, presses, sleeve_pieces)
+
+
+def check_rests_at_weight_over_stiffness(spec, scene, presses, pieces) -> None:
+    """Each pressed piece's depth against m·g/K (K: :func:`intended_stiffness_n_per_m`), to
+    :data:`SKIN_REL_TOL`; an AssertionError lists every piece off it."""
     report = []
-    for gid, _, segment in sleeve_pieces:
+    for gid, _, segment in pieces:
         p = presses[gid]
-        k, _ = intended_stiffness_n_per_m(default_spec, scene, gid, segment)
+        k, _ = intended_stiffness_n_per_m(spec, scene, gid, segment)
         want = p["weight"] / k
         report.append((scene.geom(gid).name, p["pen"], want))
     bad = [f"{n}: {pen * 1e3:.4f} mm, m·g/K {want * 1e3:.4f} mm ({pen / want:.3f})"
            for n, pen, want in report if abs(pen / want - 1) > SKIN_REL_TOL]
     assert not bad, "\n".join(bad)
+
+
+def _pure_spring(real, spec):
+    """rimcad.sim.skin.skin_contact as it was: the same K, τ = √(m/K), a pure spring's."""
+    def skin_contact(thickness_mm, width_mm, modulus_kpa, mass_kg, radius_mm, timestep_s):
+        c = real(thickness_mm, width_mm, modulus_kpa, mass_kg, radius_mm, timestep_s)
+        tau = max(math.sqrt(mass_kg / c.stiffness_n_per_m), 2 * timestep_s)
+        return dataclasses.replace(c, timeconst_s=tau, solref=(tau, 1.0))
+    return skin_contact
+
+
+SKIN_PUT_BACKS = {  # (the name in rimcad.sim.skin, its replacement from the real one and the spec)
+    "pure spring's timeconst": ("skin_contact", _pure_spring),
+    "the wall for the fingertip's thickness": ("palmar_thickness_mm",
+                                               lambda real, spec: lambda sleeve, xs: spec.skin.sleeve.wall_mm),
+}
+
+
+@pytest.mark.parametrize("defect", sorted(SKIN_PUT_BACKS))
+def test_the_skin_contact_check_catches_a_put_back_defect(scene, sleeve_pieces, skeleton, default_spec,
+                                                          monkeypatch, defect):
+    """Put-back: rimcad.sim.skin's contact for the index's proximal and distal pieces, with each
+    defect put into the module (the old τ = √(m/K); the sleeve's wall for every piece's
+    thickness, the fingertip's wall and pad too), pressed in MuJoCo: the check above fails.
+    Without the defect the same road gives the built model's solref and solimp."""
+    index = [p for p in sleeve_pieces if p[1] == "index" and p[2] in ("proximal", "distal")]
+    mass, radius = _can(scene)
+
+    def contacts():
+        by_name = {f"rh_{p.name}": p for p in skin.skin_pieces(skeleton)}
+        out = {}
+        for gid, _, _ in index:
+            p = by_name[scene.geom(gid).name]
+            out[gid] = skin.skin_contact(p.thickness_mm, p.width_mm, default_spec.skin_material.modulus_kpa,
+                                         mass, radius * 1e3, scene.opt.timestep)
+        return out
+
+    for gid, c in contacts().items():
+        assert c.solref == pytest.approx(tuple(scene.geom_solref[gid]), rel=1e-6), scene.geom(gid).name
+        assert c.solimp == pytest.approx(tuple(scene.geom_solimp[gid]), rel=1e-6), scene.geom(gid).name
+    name, wrap = SKIN_PUT_BACKS[defect]
+    monkeypatch.setattr(skin, name, wrap(getattr(skin, name), default_spec))
+    presses = {gid: press(scene, gid, c.solref, c.solimp) for gid, c in contacts().items()}
+    with pytest.raises(AssertionError):
+        check_rests_at_weight_over_stiffness(default_spec, scene, presses, index)
 
 
 def test_the_press_tells_a_right_skin_from_a_wrong_one(scene, sleeve_pieces, default_spec):

@@ -521,8 +521,9 @@ def test_skin_pieces_add_up_to_each_skin(build):
 
 def test_skin_contact_is_the_skins_by_priority_over_its_thickness(model, build):
     """Every skin piece is in the model; its contact parameters win over the other geom's
-    (priority), and its impedance hardens over the skin's thickness (solimp's width). What that
-    contact does when pressed is tests/test_physics.py's."""
+    (priority), and its impedance hardens over the skin's palmar thickness (solimp's width): at
+    the fingertip the wall and the pad (rimcad.skins.sleeve), over the other phalanges the wall.
+    What that contact does when pressed is tests/test_physics.py's."""
     from rimcad.sim.mjcf import skin_layout
 
     pieces = [p for v in skin_layout(build).values() for p, _, _ in v]
@@ -531,7 +532,9 @@ def test_skin_contact_is_the_skins_by_priority_over_its_thickness(model, build):
         model.geom(f"rh_{p.name}")  # a KeyError if the writer left it out
     g = model.geom("rh_index_skin_distal")
     assert model.geom_priority[g.id] == 1
-    assert model.geom_solimp[g.id][2] == pytest.approx(build.spec.skin.sleeve.wall_mm * 1e-3)
+    s = build.spec.skin.sleeve
+    assert model.geom_solimp[g.id][2] == pytest.approx((s.wall_mm + s.pad_mm) * 1e-3)
+    assert model.geom_solimp[model.geom("rh_index_skin_middle").id][2] == pytest.approx(s.wall_mm * 1e-3)
 
 
 def test_mass_check_catches_a_lost_skin(build_dir, build, tmp_path):

@@ -27,15 +27,51 @@ root, so that mass matters only to the hand's weight.
 **Contact softness** (:func:`skin_contact`, the one derivation). The silicone's Young's modulus
 E is the parameters' ``skin.modulus_kpa``: for Ecoflex 00-30, its data sheet's 100 % modulus,
 10 psi = 69 kPa (Smooth-On, Ecoflex series technical bulletin; a design choice: the data sheet
-gives no small-strain modulus). A skin of thickness t
-pressed flat over an area A is a spring of stiffness K = E·A/t. A is the patch of the 64 mm can
+gives no small-strain modulus). A skin of thickness t pressed flat over an area A is a spring of
+stiffness K = E·A/t. t is the silicone on the palmar side, where what is held presses, at its
+thickest over the piece: a sleeve's outer section less its cavity (the wall, 2 mm, over the
+proximal and middle phalanges; the wall and the fingertip pad, 4 mm, over the distal:
+rimcad.skins.sleeve), a palm patch's outer face less its inner. A is the patch of the 64 mm can
 (the paper's payload object, radius R) pressed into the skin by a tenth of its thickness: a strip
-2·√(2·R·0.1·t) wide across the skin's width under it (a sleeve's outer width, a palm patch's
-size). Each piece is its own spring: the can on several palm patches meets them in parallel. MuJoCo's soft
-contact is a spring–damper in acceleration (mass-normalised): it reproduces K for a body of the
-can's mass, with time constant τ = √(m_can / K) and critical damping (solref = (τ, 1)). solimp:
-impedance from 0.9 to MuJoCo's 0.95 default over the skin's thickness, so the contact hardens
-as the silicone is pressed through.
+2·√(2·R·0.1·t) wide (the chord of a circle sunk δ = 0.1·t, 2·√(2·R·δ − δ²), to 0.3 %) across
+the skin's width under it (a sleeve's outer width, a palm patch's size). Each piece is its own
+spring: the can on several palm patches meets them in parallel.
+
+MuJoCo's soft contact is not a spring one can give K directly. Its constraint dynamics
+(documentation, Modeling → Solver parameters, eq. *constraint*) are, in the contact's normal,
+a + d·(b·v + k·r) = (1 − d)·a0, with the impedance d = d(r) from solimp and, for solref =
+(timeconst τ, dampratio ζ) > 0, b = 2/(d_w·τ) and k = d(r)/(d_w²·τ²·ζ²) (eq. *solref_standard*;
+d_w = solimp[1]). At rest (a = v = 0) under gravity (a0 = g) that is
+
+    r = (1 − d)·g·d_w²·τ²·ζ² / d²,  d = d(r),
+
+the documented rest depth (there for constant d = d_w) with d taken where the body rests; it is
+what tests/test_physics.py measures (to 1e-7, a0 taken along the contact's normal). d(r) is
+solimp's sigmoid (the same section; MuJoCo's getimpedance in engine_core_constraint.c):
+x = r/width clamped to [0, 1], y = x^p/m^(p−1) for x ≤ m and 1 − (1 − x)^p/(1 − m)^(p−1) above
+(midpoint m, power p), d = d0 + y·(d_w − d0), clamped to [0.0001, 0.9999] (:func:`impedance`).
+The can of mass m resting on the piece must sink m·g/K, so τ is that depth's:
+
+    τ = √(m/K) · d / (d_w·√(1 − d)),  d = d(m·g/K),  ζ = 1
+
+(:func:`skin_contact`). √(m/K) alone, a pure spring's time constant, rests it at (1 − d)·d_w²/d²
+of that, a ninth at these d: nine times stiffer than the silicone. Assumed: the reference body
+is the can (257 g, rimcad.sim.objects), under MuJoCo's standard gravity (9.81 m/s², which the
+model keeps). MuJoCo's contact is mass-normalised: for a fixed solref the rest depth above does
+not depend on the body's mass, so K holds for a body of the can's mass; a lighter one meets a
+proportionally softer skin, a heavier one a stiffer. The mass is the contact's own in MuJoCo's
+solver: the inverse of its approximate inverse inertia (efc_diagA in MuJoCo 4.1, the two
+bodies' body_invweight0 summed), the can's alone against a piece on the fixed palm, less where the
+piece's own bone moves too (a finger piece on the can in a grip: a softer contact than K). What
+else the model does not carry: the skin is not linear over its depth, d rising from 0.9 to 0.95
+across the thickness (solimp below) and the force over the depth with it, as d²/(1 − d), to about
+twice K's value with the skin pressed through (it hardens against the bone beneath); and the
+pressed skin settles with MuJoCo's time constant d_w·τ/d (the natural frequency of the dynamics
+above, whose applied acceleration is scaled by 1 − d), 1/√(1 − d) = 3.3 times the √(m/K) of a
+spring K under the can. Critical damping (ζ = 1, MuJoCo's default): the pressed skin settles
+without bouncing. τ is never below MuJoCo's stable minimum of two time steps (then the skin is
+stiffer than K; it is not at the default hand's sizes: 23–32 ms a sleeve piece, 31–55 ms a palm
+patch).
 """
 
 from __future__ import annotations
@@ -58,9 +94,19 @@ REFERENCE_INDENTATION = 0.1
 # the arch's curvature is followed by the patches' hulls and the rolling 4th and 5th metacarpals
 # each carry their own.
 PALM_PATCH_MM = 12.0
-# MuJoCo's impedance at full penetration (its default solimp dwidth), and where it starts.
+# solimp (MuJoCo's d0, d_width, midpoint and power; its width is the skin's thickness): the
+# impedance rises from 0.9 (MuJoCo's default d0) at first touch to 0.95 (its default d_width)
+# with the skin pressed through, along MuJoCo's default sigmoid (midpoint 0.5, power 2), written
+# out because skin_contact evaluates it (module docstring).
 SOLIMP_START = 0.9
 SOLIMP_END = 0.95
+SOLIMP_MIDPOINT = 0.5
+SOLIMP_POWER = 2.0
+# MuJoCo's internal clamp of the impedance (mjMINIMP, mjMAXIMP).
+IMPEDANCE_BOUNDS = (0.0001, 0.9999)
+# The acceleration the reference body rests under: MuJoCo's default gravity, which the model
+# keeps (rimcad.sim.mjcf writes no <option gravity>), m/s².
+GRAVITY_M_S2 = 9.81
 
 
 @dataclass(frozen=True)
@@ -73,7 +119,7 @@ class SkinPiece:
     segment: str  # that ray's segment ("carpal" for the palm)
     points_mm: np.ndarray  # hull points in the body's frame
     volume_mm3: float  # silicone in this piece (sleeves); 0 for palm patches (their mass is elsewhere)
-    thickness_mm: float  # the skin's thickness over it (contact softness)
+    thickness_mm: float  # the skin's palmar thickness over it, at its thickest (contact softness)
     width_mm: float  # the skin's width across the contact (contact softness)
 
 
@@ -127,7 +173,6 @@ def _sleeve_pieces(skeleton, sleeve) -> list[SkinPiece]:
     segments = ("proximal", "middle", "distal") if sleeve.ray != skeleton.thumb.name else ("proximal", "distal")
     cuts = [sleeve.x0, *sleeve.joints_x, sleeve.outer[-1][0]]
     frame = np.asarray(sleeve.frame)
-    spec = skeleton.spec.skin.sleeve
     out = []
     for seg, a, b in zip(segments, cuts, cuts[1:]):
         xs = [a] + [s for s, _ in sleeve.outer if a < s < b] + [b]
@@ -137,8 +182,19 @@ def _sleeve_pieces(skeleton, sleeve) -> list[SkinPiece]:
         body_pts = pts @ to_body[:3, :3].T + to_body[:3, 3]
         width = float(2 * np.abs(pts[:, 2]).max())
         out.append(SkinPiece(f"{sleeve.name}_{seg}", sleeve.name, sleeve.ray, seg, body_pts,
-                             sleeve_volume_mm3(sleeve, a, b), spec.wall_mm, width))
+                             sleeve_volume_mm3(sleeve, a, b), palmar_thickness_mm(sleeve, xs), width))
     return out
+
+
+def palmar_thickness_mm(sleeve, xs) -> float:
+    """The silicone on a sleeve's palmar side at its thickest over the stations ``xs`` (inside
+    the cavity's length): the outer section's palmar face less the cavity's half height. The
+    wall over the proximal and middle phalanges, the wall and the fingertip pad over the distal
+    (rimcad.skins.sleeve); the sections are linear between stations, so the stations hold the
+    most."""
+    cav = np.array(sleeve.cavity)
+    return max(float(_outer_at(sleeve, x)[:, 1].max()) - float(np.interp(x, cav[:, 0], cav[:, 2]))
+               for x in xs if x <= cav[-1, 0])
 
 
 def _palm_pieces(skeleton, pad) -> list[SkinPiece]:
@@ -225,18 +281,44 @@ def palm_pad_points_mm(skeleton) -> np.ndarray:
 class SkinContact:
     stiffness_n_per_m: float  # K = E·A/t
     area_mm2: float
+    rest_depth_mm: float  # m·g/K: where the reference body rests
+    impedance: float  # MuJoCo's d there
     timeconst_s: float
     solref: tuple[float, float]
-    solimp: tuple[float, float, float]
+    solimp: tuple[float, float, float, float, float]
+
+
+def impedance(solimp, depth_m: float) -> float:
+    """MuJoCo's impedance d at a penetration of ``depth_m`` for ``solimp`` = (d0, d_width, width,
+    midpoint, power): its documented sigmoid (Modeling → Solver parameters → solimp), as its
+    getimpedance computes it, clamped to MuJoCo's bounds."""
+    d0, dw, width, mid, power = solimp
+    if d0 == dw or width <= 0.0:
+        d = 0.5 * (d0 + dw)
+    else:
+        x = min(abs(depth_m) / width, 1.0)
+        if power == 1 or x in (0.0, 1.0):
+            y = x
+        elif x <= mid:
+            y = x**power / mid ** (power - 1)
+        else:
+            y = 1 - (1 - x) ** power / (1 - mid) ** (power - 1)
+        d = d0 + y * (dw - d0)
+    return min(max(d, IMPEDANCE_BOUNDS[0]), IMPEDANCE_BOUNDS[1])
 
 
 def skin_contact(thickness_mm: float, width_mm: float, modulus_kpa: float, reference_mass_kg: float,
                  radius_mm: float, timestep_s: float) -> SkinContact:
-    """The soft contact of a skin of Young's modulus ``modulus_kpa`` (module docstring): K = E·A/t
-    for the can (radius, mass) pressed a tenth of the thickness into it over ``width_mm``;
-    τ = √(m/K), never below MuJoCo's stable minimum of two time steps."""
+    """The soft contact of a skin of Young's modulus ``modulus_kpa`` and ``thickness_mm`` (module
+    docstring): K = E·A/t for the can (radius, mass) pressed a tenth of the thickness into it
+    over ``width_mm``; solimp's width the thickness; solref = (τ, 1) with τ the time constant at
+    which MuJoCo rests the reference mass at m·g/K, τ = √(m/K)·d/(d_w·√(1 − d)), d MuJoCo's
+    impedance at that depth; never below MuJoCo's stable minimum of two time steps."""
     strip = 2.0 * math.sqrt(2.0 * radius_mm * REFERENCE_INDENTATION * thickness_mm)
     area = strip * width_mm
     k = modulus_kpa * 1e3 * area * M_PER_MM**2 / (thickness_mm * M_PER_MM)
-    tau = max(math.sqrt(reference_mass_kg / k), 2 * timestep_s)
-    return SkinContact(k, area, tau, (tau, 1.0), (SOLIMP_START, SOLIMP_END, thickness_mm * M_PER_MM))
+    solimp = (SOLIMP_START, SOLIMP_END, thickness_mm * M_PER_MM, SOLIMP_MIDPOINT, SOLIMP_POWER)
+    depth = reference_mass_kg * GRAVITY_M_S2 / k
+    d = impedance(solimp, depth)
+    tau = max(math.sqrt(reference_mass_kg / k) * d / (SOLIMP_END * math.sqrt(1.0 - d)), 2 * timestep_s)
+    return SkinContact(k, area, depth / M_PER_MM, d, tau, (tau, 1.0), solimp)
