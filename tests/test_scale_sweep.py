@@ -150,7 +150,7 @@ def test_a_left_hands_joints_carry_lh_names_and_flex_toward_the_palm(extreme):
         tips = []
         for angle in (0.0, math.radians(60.0)):
             set_pose(model, data, {f"{prefix}_{finger}_mcp": angle, f"{prefix}_{finger}_pip": angle})
-            tips.append(simchecks._in_palm_frame(model, data, side, data.site_xpos[site].copy()))
+            tips.append(simchecks.in_palm_frame(model, data, side, data.site_xpos[site].copy()))
         # Palmar is +y in the hand frame on either side: flexion carries the tip toward the palm.
         assert tips[1][1] - tips[0][1] > 0.02, (finger, tips)
     # The thumb lies on the hand frame's -z side of a left hand, +z of a right one.

@@ -115,8 +115,8 @@ def check_grip(model, build: BuildFolder) -> tuple[list[Finding], grip.Grip]:
 def check_payload(model, build: BuildFolder) -> list[Finding]:
     """Section 4.4.1's payload, soft palm against rigid (rimcad.sim.grip): fingers down at 200 mA,
     the pull on the can ramped until it slips. The paper: the soft palm holds more than twice the
-    rigid palm's. The model does not reproduce that at 200 mA (measured on the default hand: the
-    two within 4 %, see the README), so this row is a measurement: it reports both payloads and
+    rigid palm's. The model does not reproduce that at 200 mA (measured on the default hand: soft
+    over rigid 1.21, see the README), so this row is a measurement: it reports both payloads and
     their ratio against the paper's, and fails only where the soft palm cannot hold the can
     itself fingers down (which the grip check asks too) or a run goes unstable."""
     spec = build.spec

@@ -91,13 +91,14 @@ INTEGRATOR = "Euler"
 # contact's softness: with the skins' soft normal contact (rimcad.sim.skin) the can crept out of
 # the palm-up grip at every force, and fingers down the grip held it only at 6.7 and 8 N
 # (python bench/grip_forces.py prints both). Static friction between skin and can does not
-# creep. Three solver settings, none a friction coefficient, make it so: elliptic cones (the Coulomb cone itself, not its pyramid); friction impedance 10 times the
-# normal's (impratio, MuJoCo Menagerie's value for its Robotiq 2F-85 gripper and the Kinova Gen3
-# scenes that grasp with it), which keeps the skin soft across its surface and stiff along it;
-# and a few iterations of the noslip pass, which MuJoCo provides to remove the drift the soft
-# model leaves in the friction directions. Measured on the default hand: the grip then holds the
-# can (under 7 mm over the hold, under 4 mm from 6.7 N up) at every force from 5 N to the 50 N
-# stall, palm-up and fingers down, and loses it at 3 N (rimcad.sim.grip; tests/test_sim.py).
+# creep. Three solver settings, none a friction coefficient, make it so: elliptic cones (the
+# Coulomb cone itself, not its pyramid); friction impedance 10 times the normal's (impratio,
+# MuJoCo Menagerie's value for its Robotiq 2F-85 gripper and the Kinova Gen3 scenes that grasp
+# with it), which keeps the skin soft across its surface and stiff along it; and a few
+# iterations of the noslip pass, which MuJoCo provides to remove the drift the soft model leaves
+# in the friction directions. Measured on the default hand: the grip then holds the can (under
+# 5 mm over the hold) at every force from 6.67 N to the 50 N stall, palm-up and fingers down;
+# at 5 N palm-up only; at 3 N neither (rimcad.sim.grip; tests/test_sim.py).
 CONE = "elliptic"
 IMPRATIO = 10.0
 NOSLIP_ITERATIONS = 4
