@@ -295,13 +295,23 @@ def test_a_full_disk_is_one_line_and_leaves_the_output(build_copy, tmp_path):
         subprocess.run(["umount", str(disk)], check=True)
 
 
+def _as_a_terminal_starts_it() -> None:
+    """SIGINT at its default and unblocked in the child, as a shell starts a command: a child
+    inherits both from the process that starts it, and this test process's may have been changed
+    by the code of an earlier test on the same worker (measured: the build then ran on through
+    the Ctrl-C, exit 0, only after other tests on its xdist worker, never alone)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_stops_every_worker_quietly_and_removes_what_was_staged(build_copy, tmp_path):
     """SIGINT to the whole process group, as a terminal sends it, while workers build: one
     line, no worker's traceback, exit 130, the staging gone, the previous output as it was."""
     before = _hashes(build_copy)
     proc = subprocess.Popen([sys.executable, "-m", "rimcad", "build", str(_four_distal_changed(tmp_path)), "--out",
                              str(build_copy.parents[1]), "--jobs", "2", "--quiet"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=_as_a_terminal_starts_it)
     staging = build_copy / ".staging" / "parts"
     deadline = time.time() + 300
     while time.time() < deadline and not (staging.is_dir() and any(staging.glob("*.stl"))):

@@ -292,7 +292,8 @@ def test_slicing_turned_off_keeps_an_unchanged_sliced_build_and_says_why_otherwi
     after, again = _entry(build_copy)
     assert again == entry and "plates" in again["slicing"] and (build_copy / "bom.csv").read_bytes() == bom
     unsliced = {k: v for k, v in entry.items() if k != "slicing"}
-    assert slicer.slice_build(unsliced, build_copy, load_spec(build_copy), slicer_sha256)["slicing"] == {
+    assert slicer.slice_build(unsliced, build_copy, load_spec(build_copy), slicer_sha256,
+                              graph.code_key("slicing"))["slicing"] == {
         "skipped": slicer.absent()}
 
 
