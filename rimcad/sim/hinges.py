@@ -148,8 +148,3 @@ def thumb_hinges(thumb: ThumbSkeleton, joint: str) -> RollingHinges:
     a, _ = THUMB_JOINT_SEGMENTS[joint]
     centre = (thumb.parts[a].distal_end.centre_x_mm, 0.0, 0.0)
     return _hinges(thumb.name, joint, thumb.radii_mm[joint], lambda t: thumb_relative_pose(thumb, joint, t), centre)
-
-
-def helper_angles_rad(theta_rad: float) -> dict[str, float]:
-    """The helpers' angles when the named joint stands at ``theta_rad`` (eq. 2: ±θ/2)."""
-    return {helper: ratio * theta_rad for helper, ratio in HELPERS}
