@@ -31,12 +31,13 @@ from rimcad.atomic import journal, recover, remove, replace, write_bytes, write_
 from rimcad.cache import file_sha256, reusable
 from rimcad.errors import InputError
 from rimcad.folder import ASSEMBLY_DIR, BOM_FILE, MANIFEST, PARAMS_FILE, PARTS_DIR, inside_folder, output_dirs
-from rimcad.molds.plan import cast_entries, plan_casts
+from rimcad.molds.plan import cast_entries, cast_labels, plan_casts
 from rimcad.output_root import build_lock, check_output_root, output_failure
 from rimcad.params import dump_hand
 from rimcad.params.schema import HandSpec, canonical_json
 from rimcad.plates import PlatesPlan, PrintItem, plan_plates, write_plates
 from rimcad.sizing import apply_flags, load_hand
+from rimcad.store import Store
 from rimcad.skeleton import Skeleton, build_skeleton
 from rimcad.skeleton.palm import WRIST_DOWN, CarpalGeometry
 from rimcad.workers import executor, run_assembly, run_cast, run_part
@@ -60,6 +61,7 @@ class BuildResult:
     made: list[str] = field(default_factory=list)  # the artifacts (rimcad.graph) made anew, not kept
     casts_built: list[str] = field(default_factory=list)  # skins whose skin and mold set were made
     casts_cached: list[str] = field(default_factory=list)
+    from_store: list[str] = field(default_factory=list)  # parts, skins and the assembly copied from the store
 
 
 def _assembly_brep(parts: list[dict]) -> dict | None:
@@ -92,21 +94,22 @@ def _plan_plates(spec: HandSpec, plan: list, results: dict, cast_artifacts: list
                        out_dir, spec.source)
 
 
-def prepare(params: str | Path, size: dict | None = None) -> Skeleton:
-    """Load, validate and lay out the hand, sized by ``size`` (rimcad.sizing.apply_flags'
-    arguments) if given; raises InputError before anything is written."""
-    spec = load_hand(params)
+def prepare(params: str | Path | HandSpec, size: dict | None = None) -> Skeleton:
+    """Load, validate and lay out the hand (a parameter file, or a hand already sized), sized
+    by ``size`` (rimcad.sizing.apply_flags' arguments) if given; raises InputError before
+    anything is written."""
+    spec = params if isinstance(params, HandSpec) else load_hand(params)
     if size:
         spec = apply_flags(spec, **size)
     return build_skeleton(spec)
 
 
-def build(params: str | Path, root: str | Path | None = None, jobs: int | None = None,
-          reporter=None, size: dict | None = None) -> BuildResult:
+def build(params: str | Path | HandSpec, root: str | Path | None = None, jobs: int | None = None,
+          reporter=None, size: dict | None = None, store: Store | None = None) -> BuildResult:
     """Build every part of the hand described by ``params``.
 
     Args:
-        params: the parameter file.
+        params: the parameter file, or a hand already sized (rimcad.batch's).
         root: folder that receives ``out/<hand>/`` and ``molds/<hand>/`` (default: the
             working directory).
         jobs: worker processes (default: the number of CPUs).
@@ -114,6 +117,9 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
             for progress display, or None.
         size: ``hand_length_mm``, ``hand_breadth_mm``, ``side`` for a per-user hand sized
             from ``params`` (each None: the base's own).
+        store: a store shared with other builds (rimcad.store): a part, a skin's cast or the
+            assembly STEP this folder does not hold is copied from it when there, and what is
+            made here is filed in it.
     """
     t0 = time.perf_counter()
     if jobs is not None and jobs < 1:
@@ -126,7 +132,7 @@ def build(params: str | Path, root: str | Path | None = None, jobs: int | None =
         try:
             recover(*output_dirs(root, skeleton.spec.name))  # a build killed while it published: undone first
             with contextlib.ExitStack() as publishing:
-                return _build(skeleton, root, jobs, reporter, t0, publishing)
+                return _build(skeleton, root, jobs, reporter, t0, publishing, store)
         except BaseException as exc:
             # Whatever stopped the build (a full disk, a bug, Ctrl-C): nothing it staged stays.
             # The workers are stopped by now (rimcad.workers.executor), so nothing writes there any more.
@@ -145,8 +151,10 @@ class _Walk:
     """One build's walk over rimcad.graph: each artifact's key, what is made and what kept, and
     the manifest's entries, in the graph's order."""
 
-    def __init__(self, skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter):
-        self.skeleton, self.spec, self.jobs, self.reporter = skeleton, skeleton.spec, jobs, reporter
+    def __init__(self, skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter,
+                 store: Store | None = None):
+        self.skeleton, self.spec, self.jobs, self.reporter, self.store = skeleton, skeleton.spec, jobs, reporter, store
+        self.from_store: list[str] = []
         self.out_dir, self.molds_dir = output_dirs(root, self.spec.name)
         self.staging = self.out_dir / STAGING
         self.previous = _previous(self.out_dir)
@@ -184,7 +192,9 @@ class _Walk:
         self.frames = self.skeleton.frames()  # the neutral pose
         self.assembly_name = f"{spec.name}_assembly"
         self.assembly_files = {fmt: f"{ASSEMBLY_DIR}/{spec.name}.{fmt}" for fmt in ("step", "glb")}
-        self.assembly_key = _key({"parts": [k for _, k, _, _ in self.plan_parts], "code": self.code["assembly"],
+        # The hand's name too: the STEP names its product after it (so two hands' assemblies
+        # of the same parts differ, and a store shared by hands keeps them apart).
+        self.assembly_key = _key({"hand": spec.name, "parts": [k for _, k, _, _ in self.plan_parts], "code": self.code["assembly"],
                                   "frames": {n: np.round(t, 9).tolist() for n, t in self.frames.items()}})
         self.old_assembly = self.previous.get(self.assembly_name)
         self.assembly_todo = not reusable(self.old_assembly, self.assembly_key, out_dir, formats=("step",))
@@ -208,17 +218,16 @@ class _Walk:
         try:
             if self.todo or self.assembly_todo or self.cast_todo:
                 staging.mkdir(parents=True, exist_ok=True)
-                tasks = [(p, spec.mesh, {fmt: staging / rel for fmt, rel in f.items()}) for p, _, f in self.todo]
-                cast_tasks = [(c.geom, spec.skin.mold, spec.mesh, {fmt: staging / rel for fmt, rel in c.skin_files.items()},
-                               {n: staging / MOLD_STAGING / Path(rel).name for n, rel in c.mold_files.items()})
-                              for c in self.cast_todo]
+                if self.store is not None:
+                    self.fetch_stored()
+                tasks = [(p, spec.mesh, self.part_paths(f)) for p, _, f in self.todo if p.name not in self.results]
+                cast_tasks = [(c.geom, spec.skin.mold, spec.mesh, *self.cast_paths(c))
+                              for c in self.cast_todo if c.name not in self.cast_results]
                 rebuilt = {p.name for p, _, _ in self.todo}
                 steps = {p.name: (staging if p.name in rebuilt else self.out_dir) / f["step"]
                          for p, _, f, _ in self.plan_parts}
-                from rimcad.mesh.assembly import part_colours
-
-                assembly_task = (spec.name, self.frames, steps, part_colours(self.skeleton),
-                                 staging / self.assembly_files["step"])
+                name, frames, colours = self.assembly_args()
+                assembly_task = (name, frames, steps, colours, staging / self.assembly_files["step"])
                 workers = max(1, min(self.jobs or os.cpu_count() or 1, len(tasks) + len(cast_tasks)))
                 with executor(workers) as pool:
                     # The casts first: small tasks, queued ahead of the parts so they fill the gaps.
@@ -232,13 +241,63 @@ class _Walk:
                         self.cast_results[name] = res
                         if reporter:
                             reporter.advance(f"{name} and molds", cached=False)
-                    if self.assembly_todo:  # after every part, since it reads their files
+                    if self.assembly_todo and self.assembly_name not in self.from_store:  # after every part: it reads them
                         pool.submit(run_assembly, assembly_task).result()
                         if reporter:
                             reporter.advance(self.assembly_name, cached=False)
+                if self.store is not None:
+                    self.file_made()
         finally:
             if reporter:
                 reporter.stop()
+
+    def assembly_args(self) -> tuple:
+        """What the assembly STEP is made of besides the parts' files: the hand's name, where
+        each part sits and its colour."""
+        from rimcad.mesh.assembly import part_colours
+
+        return self.spec.name, self.frames, part_colours(self.skeleton)
+
+    # -- the store shared with other builds (rimcad.store) ------------------------------------
+
+    def part_paths(self, files: dict[str, str]) -> dict[str, Path]:
+        return {fmt: self.staging / rel for fmt, rel in files.items()}
+
+    def cast_paths(self, c) -> tuple[dict[str, Path], dict[str, Path]]:
+        return ({fmt: self.staging / rel for fmt, rel in c.skin_files.items()},
+                {n: self.staging / MOLD_STAGING / Path(rel).name for n, rel in c.mold_files.items()})
+
+    def fetch_stored(self) -> None:
+        """Copy into the staging folder what the store already holds of what is to be made."""
+        for p, key, files in self.todo:
+            result = self.store.fetch(key, self.part_paths(files))
+            if result is not None:
+                self.results[p.name] = result
+                self.from_store.append(p.name)
+                if self.reporter:
+                    self.reporter.advance(p.name, cached=True)
+        for c in self.cast_todo:
+            result = self.store.fetch(c.mold_key, cast_labels(*self.cast_paths(c)))
+            if result is not None:
+                self.cast_results[c.name] = result
+                self.from_store.append(c.name)
+                if self.reporter:
+                    self.reporter.advance(f"{c.name} and molds", cached=True)
+        if self.assembly_todo and self.store.fetch(self.assembly_key, {"step": self.staging / self.assembly_files["step"]}):
+            self.from_store.append(self.assembly_name)
+            if self.reporter:
+                self.reporter.advance(self.assembly_name, cached=True)
+
+    def file_made(self) -> None:
+        """File in the store what this build made (the staged files, before they move)."""
+        for p, key, files in self.todo:
+            if p.name not in self.from_store:
+                self.store.put(key, self.part_paths(files), self.results[p.name])
+        for c in self.cast_todo:
+            if c.name not in self.from_store:
+                self.store.put(c.mold_key, cast_labels(*self.cast_paths(c)), self.cast_results[c.name])
+        if self.assembly_todo and self.assembly_name not in self.from_store:
+            self.store.put(self.assembly_key, {"step": self.staging / self.assembly_files["step"]}, {})
 
     def lay_out_plates(self) -> None:
         """The print plates are laid out before anything moves into place: a bed too small for
@@ -428,9 +487,17 @@ class _Walk:
                     remove(self.out_dir / rel)
 
 
+def plan_build(skeleton: Skeleton, root: str | Path | None) -> _Walk:
+    """What a build of ``skeleton`` into ``root`` would make, read from that folder as
+    ``rimcad build`` reads it (writes nothing): the batch's graph is made of this plan."""
+    walk = _Walk(skeleton, root, jobs=1, reporter=None)
+    walk.plan()
+    return walk
+
+
 def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, reporter, t0: float,
-           publishing: contextlib.ExitStack) -> BuildResult:
-    w = _Walk(skeleton, root, jobs, reporter)
+           publishing: contextlib.ExitStack, store: Store | None) -> BuildResult:
+    w = _Walk(skeleton, root, jobs, reporter, store)
     w.timed("plan", w.plan)
     w.timed("parts, casts and assembly (workers)", w.make)
     w.timed("plates layout", w.lay_out_plates)
@@ -444,8 +511,9 @@ def _build(skeleton: Skeleton, root: str | Path | None, jobs: int | None, report
     w.remove_stale()
     write_text(w.out_dir / MANIFEST, json.dumps(w.manifest, indent=2, sort_keys=True) + "\n")
     return BuildResult(w.spec, w.out_dir, w.molds_dir, w.manifest,
-                       built=[p.name for p, _, _ in w.todo], cached=[p.name for p, _, _, r in w.plan_parts if r],
+                       built=[p.name for p, _, _ in w.todo if p.name not in w.from_store], cached=[p.name for p, _, _, r in w.plan_parts if r],
                        seconds=time.perf_counter() - t0,
                        part_seconds={n: r["seconds"]["total"] for n, r in w.results.items()},
                        stage_seconds=w.stages, made=w.made,
-                       casts_built=[c.name for c in w.cast_todo], casts_cached=[c.name for c in w.cast_plans if c.reuse])
+                       casts_built=[c.name for c in w.cast_todo if c.name not in w.from_store],
+                       casts_cached=[c.name for c in w.cast_plans if c.reuse], from_store=w.from_store)

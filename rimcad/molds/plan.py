@@ -39,6 +39,11 @@ def geometries(skeleton) -> list:
     return [*sleeves(skeleton), build_palm(skeleton)]
 
 
+def skin_formats(geom) -> tuple[str, ...]:
+    """A sleeve is cast from a B-rep (STEP and STL); the palm's pad from a mesh (STL)."""
+    return ("step", "stl") if geom.kind == "sleeve" else ("stl",)
+
+
 def plan_casts(skeleton, out_dir: Path, molds_dir: Path, previous: dict, reusable, skin_code: str,
                mold_code: str) -> list[CastPlan]:
     """``reusable(entry, key)`` says whether a previous manifest entry's files are intact."""
@@ -49,14 +54,19 @@ def plan_casts(skeleton, out_dir: Path, molds_dir: Path, previous: dict, reusabl
         # code that draws it; the molds: the skin, the mold parameters and their code.
         skin_key = _key({"skin": geom.digest(), "mesh": spec.mesh.__dict__, "code": skin_code})
         mold_key = _key({"skin": skin_key, "mold": spec.skin.mold.__dict__, "code": mold_code})
-        formats = ("step", "stl") if geom.kind == "sleeve" else ("stl",)
-        skin_files = {fmt: f"{SKIN_FOLDER}/{geom.name}.{fmt}" for fmt in formats}
+        skin_files = {fmt: f"{SKIN_FOLDER}/{geom.name}.{fmt}" for fmt in skin_formats(geom)}
         rel = Path(os.path.relpath(molds_dir, out_dir))
         mold_files = {name: (rel / f"{name}.stl").as_posix() for name in piece_names(geom).values()}
         reuse = reusable(previous.get(geom.name), skin_key) and all(
             reusable(previous.get(n), mold_key) for n in mold_files)
         plans.append(CastPlan(geom, skin_key, mold_key, skin_files, mold_files, reuse))
     return plans
+
+
+def cast_labels(skin: dict[str, object], pieces: dict[str, object]) -> dict[str, object]:
+    """A cast's files (or anything kept per file) by their labels in a store (rimcad.store):
+    the skin's by format, each mold piece's by its name (letters, digits and '_')."""
+    return {**{f"skin.{fmt}": v for fmt, v in skin.items()}, **{f"{name}.stl": v for name, v in pieces.items()}}
 
 
 def cast_entries(plan: CastPlan, result: dict | None, previous: dict, spec) -> list[dict]:
