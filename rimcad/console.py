@@ -10,8 +10,8 @@ from rich.table import Table
 
 
 class _Progress:
-    def __init__(self):
-        self._p = Progress(TextColumn("[bold]building"), BarColumn(), MofNCompleteColumn(),
+    def __init__(self, what: str = "building"):
+        self._p = Progress(TextColumn(f"[bold]{what}"), BarColumn(), MofNCompleteColumn(),
                            TextColumn("{task.description}"), TimeElapsedColumn(),
                            console=Console(stderr=True), transient=False)
         self._task = None
@@ -27,8 +27,26 @@ class _Progress:
         self._p.stop()
 
 
-def progress() -> _Progress:
-    return _Progress()
+def progress(what: str = "building") -> _Progress:
+    return _Progress(what)
+
+
+def print_batch(result, root) -> None:
+    """A batch's outcome: how many people passed, failed, were refused; what was made."""
+    console = Console(file=sys.stdout, width=120)
+    s = result.summary
+    table = Table(title=f"rimcad batch: {s['people']} people, {s['workers']} workers ({s['scheduler']}), {s['seconds']:.0f} s")
+    for col in ("status", "people", "ids"):
+        table.add_column(col, justify="right" if col == "people" else "left")
+    for status, n in s["statuses"].items():
+        ids = [r["id"] for r in result.rows if r["status"] == status]
+        table.add_row(status, str(n), ", ".join(ids[:12]) + (f", … ({len(ids) - 12} more)" if len(ids) > 12 else ""))
+    console.print(table)
+    a = s["artifacts"]
+    console.print(f"artifacts: {a['requested']} wanted by the hands, {a['nodes']} distinct ({a['shared']} shared between "
+                  f"hands); {a['built']} built, {a['from_cache']} already in the store {s['store']}; "
+                  f"{a['kept']} kept in the hands' own folders")
+    console.print(f"results: {root / 'batch.csv'}, {root / 'batch.html'}")
 
 
 def print_summary(result) -> None:
