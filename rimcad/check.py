@@ -212,3 +212,11 @@ def _features(part, solid, tendon_diameter_mm: float) -> list[Finding]:
         out += [replace(f, artifact=part.name, detail=f"{seat.name}: {f.detail}")
                 for f in check_features(seat, solid.transform(inverse[:3, :]), tendon_diameter_mm)]
     return out
+
+
+def check_group(check: str) -> str:
+    """The kind of check a finding's ``check`` names, as the console's summary counts them: a
+    feature probe's first word (``nitinol_bore`` for ``nitinol_bore <feature> open``), else the
+    check whole."""
+    first = check.split(" ")[0]
+    return first if first in {"nitinol_bore", "tendon_channel", "crimp_pocket", "screw_hole", "knot_pocket", "groove"} else check

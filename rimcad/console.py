@@ -130,11 +130,11 @@ def print_report(report, file=None, detail: bool = False, command: str = "check"
         for f in shown:
             table.add_row(f.artifact, f.check, "SKIP" if f.skipped else "ok" if f.ok else "FAIL", f.measured, f.detail)
         console.print(table)
+    from rimcad.check import check_group
+
     by_check: dict[str, list] = {}
     for f in report.findings:
-        key = f.check.split(" ")[0] if f.check.split(" ")[0] in {"nitinol_bore", "tendon_channel", "crimp_pocket", "screw_hole",
-                                                                  "knot_pocket", "groove"} else f.check
-        by_check.setdefault(key, []).append(f)
+        by_check.setdefault(check_group(f.check), []).append(f)
     summary = Table(title=f"rimcad {command} {report.folder}: {'PASS' if report.ok else 'FAIL'}")
     for col in ("check", "passed", "failed", "skipped"):
         summary.add_column(col, justify="left" if col == "check" else "right")
