@@ -1,0 +1,1 @@
+"""rimcad batch: many people's hands, built, checked and simulated on Dask."""
