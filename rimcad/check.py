@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from rimcad import graph
+from rimcad.console import check_group as console_check_group
 from rimcad.errors import InputError, shorten
 from rimcad.folder import DETAIL_CHARS, MANIFEST, PARAMS_FILE, REPORT_FILE, check_files, read_manifest
 from rimcad.mesh.channels import check_features
@@ -215,8 +216,7 @@ def _features(part, solid, tendon_diameter_mm: float) -> list[Finding]:
 
 
 def check_group(check: str) -> str:
-    """The kind of check a finding's ``check`` names, as the console's summary counts them: a
-    feature probe's first word (``nitinol_bore`` for ``nitinol_bore <feature> open``), else the
-    check whole."""
-    first = check.split(" ")[0]
-    return first if first in {"nitinol_bore", "tendon_channel", "crimp_pocket", "screw_hole", "knot_pocket", "groove"} else check
+    """The kind of check a finding's ``check`` names: a feature probe's first word
+    (``nitinol_bore`` for ``nitinol_bore <feature> open``), else the check whole; the console's
+    rule (rimcad.console.check_group), which its summary counts by."""
+    return console_check_group(check)

@@ -130,8 +130,6 @@ def print_report(report, file=None, detail: bool = False, command: str = "check"
         for f in shown:
             table.add_row(f.artifact, f.check, "SKIP" if f.skipped else "ok" if f.ok else "FAIL", f.measured, f.detail)
         console.print(table)
-    from rimcad.check import check_group
-
     by_check: dict[str, list] = {}
     for f in report.findings:
         by_check.setdefault(check_group(f.check), []).append(f)
@@ -142,3 +140,12 @@ def print_report(report, file=None, detail: bool = False, command: str = "check"
         summary.add_row(key, str(sum(f.ok and not f.skipped for f in items)), str(sum(not f.ok for f in items)),
                         str(sum(f.skipped for f in items)))
     console.print(summary)
+
+
+def check_group(check: str) -> str:
+    """The kind of check a finding's ``check`` names, as the summary above counts them: a
+    feature probe's first word (``nitinol_bore`` for ``nitinol_bore <feature> open``), else the
+    check whole. Here, in the outputs' layer, since rimcad.check (the pipeline's, above it)
+    imports this module's layer and this one may not import it back."""
+    first = check.split(" ")[0]
+    return first if first in {"nitinol_bore", "tendon_channel", "crimp_pocket", "screw_hole", "knot_pocket", "groove"} else check
