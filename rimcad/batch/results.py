@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import math
 import numbers
 import re
@@ -166,9 +167,18 @@ def refusal_cause(reason: str) -> str:
     return shorten(text.strip(), CAUSE_CHARS) or "no reason given"
 
 
+def error_cause(reason: str) -> str:
+    """An error's stage and exception: its leading parts that are single names, at most two
+    (``sizing: KeyError`` of ``sizing: KeyError: 'x'``), else its text up to the first ': '."""
+    text = str(reason).strip().splitlines()[0] if str(reason).strip() else ""
+    parts = text.rstrip(": ").split(": ")
+    names = list(itertools.takewhile(lambda w: re.fullmatch(r"[\w.]+", w), parts[:2]))
+    return shorten(": ".join(names) if names else parts[0], CAUSE_CHARS) or "no reason given"
+
+
 def causes(row: dict) -> list[str]:
     """Why a row did not pass: each failing kind of check of a failed row, the cause of a
-    refusal, an error's first words (its exception, usually); [] for a row that passed."""
+    refusal, an error's stage and exception; [] for a row that passed."""
     status, reason = row.get("status"), str(row.get("reason") or "")
     if status == "passed":
         return []
@@ -178,8 +188,7 @@ def causes(row: dict) -> list[str]:
         failing = [g for g, fs in _groups(row).items() if any(not f.get("ok") and not f.get("skipped") for f in fs)]
         if failing:
             return failing
-    first = reason.strip().splitlines()[0] if reason.strip() else ""
-    return [shorten(first.split(":")[0].strip(), CAUSE_CHARS) or "no reason given"]
+    return [error_cause(reason)]
 
 
 # -- plots ----------------------------------------------------------------------------------
@@ -440,7 +449,9 @@ def summary_section(rows: list[dict], summary: dict) -> str:
     facts = [("people", summary.get("people", len(rows))), ("source", summary.get("source", "")),
              ("workers", summary.get("workers", "")), ("scheduler", summary.get("scheduler", "")),
              ("time", _duration(summary.get("seconds"))),
-             ("artifacts", ", ".join(f"{shared.get(a, 0)} {a.replace('_', ' ')}" for a in ARTIFACTS)),
+             *((("store", summary["store"]),) if summary.get("store") else ()),
+             ("artifacts", ", ".join(f"{shared.get(a, 0)} {a.replace('_', ' ')}" for a in ARTIFACTS)
+              + "".join(f", {v} {k.replace('_', ' ')}" for k, v in shared.items() if k not in ARTIFACTS)),
              ("time by stage, summed over the people", ", ".join(f"{k} {_duration(v)}" for k, v in spent.items()))]
     return outcome + _table(("run", ""), [("", (escape(k), escape(str(v)))) for k, v in facts])
 
