@@ -73,7 +73,7 @@ def rows() -> list[dict]:
         row("p002", "failed", 195.0, 88.5, reason="nitinol_bore pip open: material on the centre line", findings=failed_findings),
         row("p003", "refused", 300.0, 90.0, reason=SCRIPT_REASON, report=None, mass_g=None, margins={}, wires=[],
             findings=[], seconds={"size": 0.2}, artifacts={"built": 0, "from_cache": 0, "kept": 0}),
-        row("p004", "error", 170.0, 75.0, reason="OutputError: no space left on device", report=None, mass_g=None,
+        row("p004", "error", 170.0, 75.0, reason="hand: OutputError: no space left on device", report=None, mass_g=None,
             margins={}, wires=[], findings=[]),
         row("p005", "passed", 205.5, 92.0, report="out/p 005/report.html"),
         row("p006", "refused", 100.0, 60.0, reason="people.csv: key 'hand_breadth_mm': out of range for a human hand (got 60)",
@@ -84,7 +84,7 @@ def rows() -> list[dict]:
 
 
 SUMMARY = {"people": 7, "source": "sample of 7 (seed 0)", "workers": 2, "scheduler": "local", "seconds": 300.0,
-           "artifacts": {"built": 100, "from_cache": 26, "kept": 0}}
+           "store": "/tmp/rimcad-store", "artifacts": {"built": 100, "from_cache": 26, "kept": 0, "shared": 84}}
 PLOTTED = 6  # p007 has no numeric hand length
 
 
@@ -201,7 +201,8 @@ def test_page_parses_escapes_and_links_only_to_the_reports():
     shown = "".join(p.text)
     assert "<script>alert(1)</script>" not in text and "&lt;script&gt;alert(1)&lt;/script&gt;" in text
     assert "out of range for a human hand (got '<script>alert(1)</script>')" in shown  # the reason, as text
-    assert "sample of 7 (seed 0)" in shown and "5 min 0 s" in shown
+    assert "sample of 7 (seed 0)" in shown and "5 min 0 s" in shown and "/tmp/rimcad-store" in shown
+    assert "100 built, 26 from cache, 0 kept, 84 shared" in shown
 
     # Every link is relative: an anchor on the page, or a person's report as the row gives it.
     reports = {r["report"] for r in rs if r["report"]}
@@ -263,8 +264,16 @@ def test_failures_are_counted_by_cause():
              for tr in re.findall(r"<tr>(.*?)</tr>", section)][1:]  # the first, the header
     assert cells[0] == ["refused", "out of range for a human hand", "2", "p003, p006"]
     assert ["failed", "nitinol_bore", "1", "p002"] in cells
-    assert ["error", "OutputError", "1", "p004"] in cells
+    assert ["error", "hand: OutputError", "1", "p004"] in cells
     assert ["refused", "not a number", "1", "p007"] in cells
+
+
+def test_an_errors_cause_is_its_stage_and_exception():
+    assert results.error_cause("sizing: KeyError: 'thumb'") == "sizing: KeyError"
+    assert results.error_cause("hand: KilledWorker: ('hand-p1', <WorkerState>)") == "hand: KilledWorker"
+    assert results.error_cause("sim: RuntimeError:") == "sim: RuntimeError"
+    assert results.error_cause("the worker went away") == "the worker went away"
+    assert results.error_cause("") == "no reason given"
 
 
 def test_write_results_writes_both_files(tmp_path):
