@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from rimcad.errors import RimcadError
+from rimcad.errors import InputError, RimcadError
 from rimcad.params import DEFAULT_PARAMS
 from rimcad.params.schema import SIDES
 
@@ -36,7 +36,50 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("sim", help="run the simulation checks on a build folder's MuJoCo model; exit 1 on a failure")
     s.add_argument("dir", help="a build folder holding manifest.json and sim/")
     s.add_argument("--no-render", action="store_true", help="skip the pictures (DIR/renders/*.png)")
+    t = sub.add_parser("batch", help="a hand for each person of a table: built, checked and simulated on Dask")
+    t.add_argument("people", nargs="?", help="a CSV table: id, hand_length_mm, hand_breadth_mm, ... (README: batches)")
+    t.add_argument("--sample", type=int, metavar="N", help="instead of a table: N people drawn from ANSUR II")
+    t.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0): the same seed, the same people")
+    t.add_argument("--base", default=DEFAULT_PARAMS, help=f"the parameter file each hand is sized from (default {DEFAULT_PARAMS})")
+    t.add_argument("--out", metavar="DIR", help="the batch's folder (default: here): out/<id>/, batch.csv, batch.html")
+    t.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: number of CPUs)")
+    t.add_argument("--scheduler", metavar="ADDRESS", help="run on this existing Dask cluster instead")
+    t.add_argument("--cache", metavar="DIR", help="the artifact store (default DIR/cache); on a cluster, a path every worker sees")
+    t.add_argument("--no-sim", action="store_true", help="build and check only")
+    t.add_argument("--quiet", action="store_true", help="no progress display")
     return p
+
+
+def _batch(args) -> int:
+    from rimcad.batch.people import people_csv, read_people, sample_people
+    from rimcad.batch.results import write_results
+    from rimcad.batch.run import run_batch
+    from rimcad.console import print_batch, progress
+    from rimcad.output_root import check_output_root
+    from rimcad.sizing import load_hand
+
+    if (args.people is None) == (args.sample is None):
+        raise InputError("give a table of people or --sample N, not both nor neither", key="PEOPLE.csv",
+                         allowed="rimcad batch PEOPLE.csv, or rimcad batch --sample N")
+    if args.workers is not None and args.workers < 1:
+        raise InputError("must be at least 1", key="--workers", value=args.workers, allowed="a positive integer")
+    root = Path(args.out) if args.out else Path.cwd()
+    check_output_root(root, "--out" if args.out else "the working folder")
+    load_hand(args.base)  # a bad base is bad input, said once, before a cluster starts
+    if args.people is not None:
+        people, source = read_people(args.people), str(args.people)
+    else:
+        people, source = sample_people(args.sample, args.seed), f"sample of {args.sample} from ANSUR II (seed {args.seed})"
+    root.mkdir(parents=True, exist_ok=True)
+    if args.sample is not None:
+        from rimcad.atomic import write_text
+
+        write_text(root / "people.csv", people_csv(people))  # the sample, to rebuild or edit
+    result = run_batch(people, args.base, root, workers=args.workers, scheduler=args.scheduler, cache=args.cache,
+                       sim=not args.no_sim, source=source, reporter=None if args.quiet else progress("hands"))
+    write_results(root, result.rows, result.summary)
+    print_batch(result, root)
+    return 0 if result.ok else 1
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -62,6 +105,8 @@ def _main(argv: list[str] | None) -> int:
                            size=size if any(v is not None for v in size.values()) else None)
             print_summary(result)
             return 0
+        if args.command == "batch":
+            return _batch(args)
         if args.command in ("check", "sim"):
             from rimcad.output_root import recover_folder
 

@@ -16,7 +16,7 @@ PACKAGE = Path(str(resources.files("rimcad")))
 
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("base", ("rimcad", "rimcad.__init__", "rimcad.data", "rimcad.errors", "rimcad.units", "rimcad.atomic", "rimcad.png",
-              "rimcad.cache")),
+              "rimcad.cache", "rimcad.store")),
     ("parameters", ("rimcad.params",)),
     ("skeleton", ("rimcad.skeleton",)),
     ("skins and mechanics", ("rimcad.skins", "rimcad.mechanics")),
@@ -26,9 +26,11 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("molds", ("rimcad.molds",)),
     ("model", ("rimcad.sim",)),
     ("slicer", ("rimcad.slicer",)),
-    ("outputs", ("rimcad.console", "rimcad.reporting", "rimcad.plates", "rimcad.bom")),
+    ("outputs", ("rimcad.console", "rimcad.reporting", "rimcad.plates", "rimcad.bom", "rimcad.margins")),
     ("sizing", ("rimcad.sizing",)),
-    ("pipeline", ("rimcad.graph", "rimcad.workers", "rimcad.build", "rimcad.check", "rimcad.cli", "rimcad.__main__")),
+    ("pipeline", ("rimcad.graph", "rimcad.workers", "rimcad.build", "rimcad.check")),
+    ("batch", ("rimcad.batch",)),
+    ("command line", ("rimcad.cli", "rimcad.__main__")),
 )
 
 
