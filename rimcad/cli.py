@@ -70,13 +70,9 @@ def _batch(args) -> int:
         people, source = read_people(args.people), str(args.people)
     else:
         people, source = sample_people(args.sample, args.seed), f"sample of {args.sample} from ANSUR II (seed {args.seed})"
-    root.mkdir(parents=True, exist_ok=True)
-    if args.sample is not None:
-        from rimcad.atomic import write_text
-
-        write_text(root / "people.csv", people_csv(people))  # the sample, to rebuild or edit
     result = run_batch(people, args.base, root, workers=args.workers, scheduler=args.scheduler, cache=args.cache,
-                       sim=not args.no_sim, source=source, reporter=None if args.quiet else progress("hands"))
+                       sim=not args.no_sim, source=source, table=people_csv(people) if args.sample is not None else None,
+                       reporter=None if args.quiet else progress("hands"))
     write_results(root, result.rows, result.summary)
     print_batch(result, root)
     return 0 if result.ok else 1

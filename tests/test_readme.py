@@ -35,6 +35,8 @@ def test_usage_examples_run(tmp_path, built):
     shutil.copytree(built.molds_dir, tmp_path / "build" / "molds" / built.spec.name)
     lines = [line for block in _blocks("sh")[2:] for line in block.splitlines() if line.startswith("rimcad ")]
     assert lines, "the README shows no rimcad example"
+    # The batch's examples build many hands, on clusters: tests/test_batch.py runs them as written.
+    lines = [line for line in lines if not line.startswith("rimcad batch ")]
     for line in lines:
         args = shlex.split(line)[1:]
         proc = subprocess.run([sys.executable, "-m", "rimcad", *args], cwd=tmp_path, capture_output=True, text=True)

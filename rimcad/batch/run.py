@@ -37,6 +37,8 @@ from rimcad.errors import FILE_CHARS, InputError, shorten
 from rimcad.store import Store
 
 STORE_DIR = "cache"  # DIR/cache: the store, unless --cache names another
+PEOPLE_FILE = "people.csv"  # with --sample: the people drawn
+NODES_FILE = "batch/nodes.json"  # the last run's artifact nodes: each one's key, and whether it was made
 LOCK_FILE = ".batch.lock"
 REASON_CHARS = 600
 
@@ -77,7 +79,7 @@ def _client(workers: int | None, scheduler: str | None):
     if scheduler:
         try:
             client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # unreachable, or not an address
             raise InputError(f"cannot reach the Dask scheduler: {exc}", key="--scheduler", value=scheduler,
                              allowed="the address a running `dask scheduler` prints, e.g. tcp://10.0.0.5:8786") from None
         with client:
@@ -111,7 +113,7 @@ def _reason(text: str) -> str:
 
 def run_batch(people: list[Person], base: str | Path, root: str | Path, *, workers: int | None = None,
               scheduler: str | None = None, cache: str | Path | None = None, sim: bool = True,
-              source: str = "", reporter=None, say=print) -> BatchResult:
+              source: str = "", table: str | None = None, reporter=None, say=print) -> BatchResult:
     """Build, check and (with ``sim``) simulate a hand for each person into ``root``/out/<id>/.
 
     Args:
@@ -121,6 +123,8 @@ def run_batch(people: list[Person], base: str | Path, root: str | Path, *, worke
         workers: local worker processes (default: the number of CPUs); ignored with ``scheduler``.
         scheduler: an existing Dask scheduler's address.
         cache: the store (default DIR/cache); with a scheduler, on a path every worker sees.
+        source: where the people came from, for the results.
+        table: the people as a table, written to DIR/people.csv (a sample, to run again).
         reporter: progress display (``start(total)``, ``advance(name, cached)``, ``stop()``).
         say: where the dashboard's link and other notes go.
     """
@@ -128,15 +132,20 @@ def run_batch(people: list[Person], base: str | Path, root: str | Path, *, worke
     root = Path(root).resolve()
     store = Store(Path(cache).resolve() if cache else root / STORE_DIR)
     base = str(Path(base).resolve())
-    (root / ROWS_DIR).mkdir(parents=True, exist_ok=True)
-    with _batch_lock(root), _client(workers, scheduler) as client:
-        dashboard = client.dashboard_link or ""
-        say(f"Dask dashboard: {dashboard}" if dashboard else "Dask dashboard: none (bokeh is not installed)")
-        _same_code(client)
-        store.prune_partial()
-        result = _run(client, people, base, root, store, sim, reporter)
-        n_workers = len(client.scheduler_info()["workers"])
+    with _client(workers, scheduler) as client:
+        _same_code(client)  # a cluster we cannot use is refused before anything is written
+        root.mkdir(parents=True, exist_ok=True)
+        with _batch_lock(root):
+            dashboard = client.dashboard_link or ""
+            say(f"Dask dashboard: {dashboard}" if dashboard else "Dask dashboard: none (bokeh is not installed)")
+            (root / ROWS_DIR).mkdir(parents=True, exist_ok=True)
+            if table is not None:
+                write_text(root / PEOPLE_FILE, table)
+            store.prune_partial()
+            result = _run(client, people, base, root, store, sim, reporter)
+            n_workers = len(client.scheduler_info()["workers"])
     result.dashboard = dashboard
+    write_text(root / NODES_FILE, json.dumps(result.artifacts, indent=1, sort_keys=True) + "\n")
     made = [a for a in result.artifacts.values() if isinstance(a, dict)]
     requested = sum(r.get("artifacts", {}).get("requested", 0) for r in result.rows)
     result.summary = {

@@ -24,7 +24,7 @@ from rimcad.errors import InputError
 from rimcad.folder import MANIFEST
 from rimcad.store import Store
 
-ROWS_DIR = "batch"  # DIR/batch/<id>.json: each finished person's row (rimcad.batch.run)
+ROWS_DIR = "batch/rows"  # DIR/batch/rows/<id>.json: each finished person's row (rimcad.batch.run)
 
 
 @lru_cache(maxsize=4)
