@@ -54,6 +54,11 @@ class Skeleton:
         """Every printed part, in a fixed order: the carpal block, the finger rays, the thumb."""
         return [self.carpal, *self.finger_parts(), *self.thumb_parts()]
 
+    def walled_parts(self) -> list[PartGeometry]:
+        """The parts whose walls :func:`build_skeleton` checks (rimcad.skeleton.walls), in its
+        order: each ray's parts and seat (the seats are the carpal block's), then the thenar guide."""
+        return _walled(self.fingers, self.thumb)
+
     def frames(self, finger_pose=(0.0, 0.0, 0.0), thumb_pose=((0.0, 0.0, 0.0), 0.0, 0.0)) -> dict[str, np.ndarray]:
         """Every part's frame in the hand frame (mm).
 
@@ -134,6 +139,10 @@ class Skeleton:
         return wires
 
 
+def _walled(fingers: dict[str, FingerSkeleton], thumb: ThumbSkeleton) -> list[PartGeometry]:
+    return [p for ray in (*fingers.values(), thumb) for p in (*ray.parts.values(), ray.seat)] + [thumb.guide]
+
+
 def build_skeleton(spec: HandSpec, walls: bool = True) -> Skeleton:
     """Lay out the hand; raises InputError when a feature breaks the minimum wall. A left hand
     is the right one laid out and checked, then mirrored (rimcad.skeleton.mirror). Without
@@ -142,10 +151,8 @@ def build_skeleton(spec: HandSpec, walls: bool = True) -> Skeleton:
     fingers = {name: build_finger(spec, f) for name, f in spec.fingers.items()}
     thumb = build_thumb(spec)
     if walls:
-        for ray in (*fingers.values(), thumb):
-            for part in (*ray.parts.values(), ray.seat):
-                check_part(spec, part)
-        check_part(spec, thumb.guide)
+        for part in _walled(fingers, thumb):
+            check_part(spec, part)
     carpal = build_carpal([(name, f.seat_frame, f.seat) for name, f in fingers.items()]
                           + [("thumb", thumb.seat_frame, thumb.seat), ("thenar", thumb.guide_frame, thumb.guide)],
                           spec.palm.wrist_flat_mm, spec.min_wall_mm)

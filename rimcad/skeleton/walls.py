@@ -7,6 +7,9 @@ feature it is not meant to meet. Sections are treated as the rectangle width × 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from dataclasses import dataclass
+
 import numpy as np
 
 from rimcad.errors import InputError
@@ -85,7 +88,30 @@ def _value(spec, key: str):
     return node
 
 
-def check_part(spec, part: PartGeometry) -> None:
+@dataclass(frozen=True)
+class Wall:
+    """One wall a part's features leave: a feature's to the part's outside, or two features'
+    between them (:func:`walls`)."""
+
+    part: str
+    features: tuple[str, ...]  # one: to the outside (``face``); two: between them
+    face: str | None  # "palmar/dorsal face" or "side face"; None between two features
+    wall_mm: float  # negative: the cut breaks through by that much
+    param: str  # the key a person changes for it (between two features, the second's)
+
+    @property
+    def where(self) -> str:
+        if self.face is not None:
+            return f"{self.part}: {self.features[0]} to the {self.face}"
+        return f"{self.part}: {self.features[0]} and {self.features[1]}"
+
+
+def walls(spec, part: PartGeometry) -> Iterator[Wall]:
+    """Every wall :func:`check_part` judges, in its order: each bore's, channel's and hole's to
+    the outer faces (the sections' rectangle, over the body; an open end's mouth left out, the
+    stretch from the end up to the first point with ``print.min_wall_mm``), then each pair's of
+    features not meant to meet (:func:`feature_gap`). Knot pockets are not walled; a crimp pocket's
+    slot opens on the dorsal face by design, so only its walls to other features count."""
     wall = spec.min_wall_mm
     for f in part.features:
         if f.kind in ("knot_pocket",) or f.slot_to_dorsal:
@@ -106,22 +132,35 @@ def check_part(spec, part: PartGeometry) -> None:
         if not keep.any():
             continue
         my, mz = my[keep], mz[keep]
-        worst = float(min(my.min(), mz.min()))
-        if worst < wall - 1e-9:
-            face = "palmar/dorsal face" if my.min() <= mz.min() else "side face"
-            raise InputError(f"{part.name}: {f.name} leaves {max(worst, 0):.2f} mm of wall to the {face}, "
-                             f"less than print.min_wall_mm = {wall:g}", file=spec.source, key=f.param,
-                             value=_value(spec, f.param), allowed="a value that keeps the minimum wall, "
-                             "or larger sections (fingers.*.width_mm / height_mm)")
+        face = "palmar/dorsal face" if my.min() <= mz.min() else "side face"
+        yield Wall(part.name, (f.name,), face, float(min(my.min(), mz.min())), f.param)
     clouds = {f.name: _cloud(f, part) for f in part.features if f.kind != "knot_pocket"}
     feats = [f for f in part.features if f.kind != "knot_pocket"]
     for i, f in enumerate(feats):
         for g in feats[i + 1:]:
             if g.name in f.joins or f.name in g.joins:
                 continue
-            gap = feature_gap(f, clouds[f.name], g, clouds[g.name])
-            if gap < wall - 1e-9:
-                raise InputError(f"{part.name}: {f.name} and {g.name} are {max(gap, 0):.2f} mm apart, "
-                                 f"less than print.min_wall_mm = {wall:g}", file=spec.source, key=g.param,
-                                 value=_value(spec, g.param), allowed="a value that keeps the minimum wall "
-                                 "between features")
+            yield Wall(part.name, (f.name, g.name), None, feature_gap(f, clouds[f.name], g, clouds[g.name]), g.param)
+
+
+def thinnest_wall(spec, part: PartGeometry) -> Wall | None:
+    """The thinnest of a part's :func:`walls` (None for a part with nothing walled):
+    :func:`check_part` refuses the part exactly when it is under ``print.min_wall_mm``."""
+    return min(walls(spec, part), key=lambda w: w.wall_mm, default=None)
+
+
+def check_part(spec, part: PartGeometry) -> None:
+    """Raise InputError at the first of the part's :func:`walls` under ``print.min_wall_mm``."""
+    wall = spec.min_wall_mm
+    for w in walls(spec, part):
+        if w.wall_mm >= wall - 1e-9:
+            continue
+        if w.face is not None:
+            raise InputError(f"{part.name}: {w.features[0]} leaves {max(w.wall_mm, 0):.2f} mm of wall to the {w.face}, "
+                             f"less than print.min_wall_mm = {wall:g}", file=spec.source, key=w.param,
+                             value=_value(spec, w.param), allowed="a value that keeps the minimum wall, "
+                             "or larger sections (fingers.*.width_mm / height_mm)")
+        raise InputError(f"{part.name}: {w.features[0]} and {w.features[1]} are {max(w.wall_mm, 0):.2f} mm apart, "
+                         f"less than print.min_wall_mm = {wall:g}", file=spec.source, key=w.param,
+                         value=_value(spec, w.param), allowed="a value that keeps the minimum wall "
+                         "between features")
