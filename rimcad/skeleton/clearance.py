@@ -7,15 +7,17 @@ design's own limit and `rimcad check`'s mesh test (rimcad.mesh.interference) agr
 Each part is bounded by a convex hull that holds all of it: its sections (width × height,
 linear between the stations) over the body, the rolling ends' arcs (with the alignment tongue's
 band), the hard-stop lugs. Two parts whose hulls, each grown by half the clearance, share no
-point cannot touch; whether they do is one small linear program (a point inside both). The
-poses are the mesh check's own grid (rimcad.skeleton.poses.pose_grid). The hulls hold the
-parts, never the other way, so this refuses a little more than the meshes would: a hand it
-passes, the mesh check passes.
+point cannot touch; whether they do is one small linear program (a point inside both), and the
+least growth at which they do is the pair's gap as a figure (closest_parts: the closest pair
+and how close, which check_clearance judges). The poses are the mesh check's own grid
+(rimcad.skeleton.poses.pose_grid). The hulls hold the parts, never the other way, so this
+refuses a little more than the meshes would: a hand it passes, the mesh check passes.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -78,18 +80,22 @@ def _placed(eq: np.ndarray, transform: np.ndarray) -> np.ndarray:
     return np.column_stack([n, eq[:, 3] - n @ t])
 
 
-def _face_separates(eq: np.ndarray, points: np.ndarray, gap: float) -> bool:
-    """A face plane of one hull with every point of the other more than ``gap`` outside it:
-    the two are that far apart, and the linear program is not needed."""
-    return bool(np.any((points @ eq[:, :3].T + eq[:, 3]).min(axis=0) > gap))
+def _face_gap(eq: np.ndarray, points: np.ndarray) -> float:
+    """How far the other hull's points lie outside the best of one hull's face planes: with
+    every point more than ``gap`` outside one plane, the two are that far apart."""
+    return float((points @ eq[:, :3].T + eq[:, 3]).min(axis=0).max())
 
 
-def _meet(a: np.ndarray, b: np.ndarray, grow: float) -> bool:
+def _growth_gap(a: np.ndarray, b: np.ndarray) -> float | None:
+    """Twice the least growth t of both hulls' face planes (each moved out by t) at which the two
+    share a point, one linear program (min t, n·x + c ≤ t on every face of both); negative when
+    they overlap. None if the solver fails (read as no meeting, as the yes/no test did)."""
     from scipy.optimize import linprog
 
     eq = np.vstack([a, b])
-    res = linprog(np.zeros(3), A_ub=eq[:, :3], b_ub=-eq[:, 3] + grow, bounds=[(None, None)] * 3, method="highs")
-    return res.status == 0
+    res = linprog([0.0, 0.0, 0.0, 1.0], A_ub=np.column_stack([eq[:, :3], -np.ones(len(eq))]), b_ub=-eq[:, 3],
+                  bounds=[(None, None)] * 4, method="highs")
+    return 2.0 * float(res.x[3]) if res.status == 0 else None
 
 
 def neighbour_pairs(skeleton) -> list[tuple[str, str]]:
@@ -110,19 +116,18 @@ def ray_of(part_name: str) -> str:
     return rest.partition("_")[0] if head == "carpal" else head
 
 
-def check_clearance(skeleton, poses: list | None = None, skip: frozenset = frozenset(),
-                    only: set | None = None) -> None:
-    """Raise InputError if two neighbouring rays' parts (or the thumb and a finger) come closer
-    than ``alignment.clearance_mm`` at any pose of the mesh check's grid.
+@dataclass(frozen=True)
+class Closest:
+    """Two neighbouring parts' gap at one pose (:func:`closest_parts`)."""
 
-    Args:
-        skeleton: the laid-out hand.
-        poses: (finger pose, thumb pose) pairs; default the mesh check's grid.
-        skip: pairs of rays (frozensets of ray names, ``thumb`` for the thumb) not checked.
-        only: if given, the only pairs of rays checked.
-    """
-    spec = skeleton.spec
-    gap = spec.alignment.clearance_mm
+    gap_mm: float  # negative: the hulls overlap
+    parts: tuple[str, str]
+    where: str  # the pose, as ClearanceError names it
+
+
+def _walk(skeleton, poses, skip, only):
+    """Every pair of neighbouring parts at every pose the check tries, in its order: (finger
+    pose, thumb pose, a, b, and each part's hull placed: box low, box high, half-spaces, points)."""
     geoms = {}
     for ray in [*skeleton.fingers.values(), skeleton.thumb]:
         geoms[ray.seat.name] = (ray.seat, ray.seat_frame)
@@ -150,15 +155,84 @@ def check_clearance(skeleton, poses: list | None = None, skip: frozenset = froze
                     t = frames[n]
                     p = pts[n] @ t[:3, :3].T + t[:3, 3]
                     world[n] = (p.min(axis=0), p.max(axis=0), _placed(eqs[n], t), p)
-            (lo_a, hi_a, ea, pa), (lo_b, hi_b, eb, pb) = world[a], world[b]
-            if np.any(lo_a > hi_b + gap) or np.any(lo_b > hi_a + gap):
+            yield finger_pose, thumb_pose, a, b, world[a], world[b]
+
+
+def _box_gap(wa, wb) -> float:
+    """How far apart the two hulls' bounding boxes are along the axis that parts them most."""
+    return float(max(np.max(wa[0] - wb[1]), np.max(wb[0] - wa[1])))
+
+
+def closest_parts(skeleton, poses: list | None = None, skip: frozenset = frozenset(), only: set | None = None,
+                  below: float | None = None) -> Closest | None:
+    """The two neighbouring rays' parts (or the thumb's and a finger's) that come closest over the
+    poses, and their gap: the measurement :func:`check_clearance` judges.
+
+    A pair's gap at a pose is the largest of three lower bounds on the distance between the two
+    hulls (:func:`hull_points`), each exact for some shapes: how far apart their bounding boxes
+    are, how far every point of one lies outside the best face plane of the other, and twice the
+    least growth of both hulls' face planes at which they share a point (:func:`_growth_gap`,
+    one linear program: the distance itself where the nearest points lie on two parallel faces,
+    a little less at an edge or corner; negative when they overlap). check_clearance refuses a hand
+    exactly when some pair's gap is at most ``alignment.clearance_mm``: that is the yes/no test it
+    made before (the boxes, then a face plane, then whether the hulls grown by half the
+    clearance share a point), as a figure.
+
+    Args:
+        skeleton, poses, skip, only: as for :func:`check_clearance`.
+        below: if given, the first pair in the check's order whose gap is at most this, or None
+            (a pair whose boxes or face planes already part it by more is not solved for);
+            without it, the least gap over every pair and pose (the program solved only where
+            the boxes and face planes leave the pair under the least gap found so far), or None
+            if no pair is checked.
+    """
+    if below is not None:
+        for finger_pose, thumb_pose, a, b, wa, wb in _walk(skeleton, poses, skip, only):
+            cheap = _box_gap(wa, wb)
+            if cheap > below:
                 continue
-            if _face_separates(ea, pb, gap) or _face_separates(eb, pa, gap):
+            cheap = max(cheap, _face_gap(wa[2], wb[3]))
+            if cheap > below:
                 continue
-            if _meet(ea, eb, gap / 2):
-                raise ClearanceError(a, b, _where(finger_pose, thumb_pose), gap,
-                                     file=spec.source, key="fingers.*.base_mm",
-                                     allowed="rays far enough apart to clear each other over the range of motion")
+            cheap = max(cheap, _face_gap(wb[2], wa[3]))
+            if cheap > below:
+                continue
+            grown = _growth_gap(wa[2], wb[2])
+            if grown is not None and max(cheap, grown) <= below:
+                return Closest(max(cheap, grown), (a, b), _where(finger_pose, thumb_pose))
+        return None
+    found = [(max(_box_gap(wa, wb), _face_gap(wa[2], wb[3]), _face_gap(wb[2], wa[3])), i, a, b, wa[2], wb[2],
+              finger_pose, thumb_pose)
+             for i, (finger_pose, thumb_pose, a, b, wa, wb) in enumerate(_walk(skeleton, poses, skip, only))]
+    best = None
+    for cheap, _, a, b, ea, eb, finger_pose, thumb_pose in sorted(found, key=lambda c: c[:2]):
+        if best is not None and cheap >= best.gap_mm:
+            break
+        grown = _growth_gap(ea, eb)
+        gap = math.inf if grown is None else max(cheap, grown)  # a failed program: no meeting, as below
+        if best is None or gap < best.gap_mm:
+            best = Closest(gap, (a, b), _where(finger_pose, thumb_pose))
+    return best
+
+
+def check_clearance(skeleton, poses: list | None = None, skip: frozenset = frozenset(),
+                    only: set | None = None) -> None:
+    """Raise InputError if two neighbouring rays' parts (or the thumb and a finger) come closer
+    than ``alignment.clearance_mm`` at any pose of the mesh check's grid: the first pair, in the
+    walk's order, whose gap (:func:`closest_parts`) is at most that.
+
+    Args:
+        skeleton: the laid-out hand.
+        poses: (finger pose, thumb pose) pairs; default the mesh check's grid.
+        skip: pairs of rays (frozensets of ray names, ``thumb`` for the thumb) not checked.
+        only: if given, the only pairs of rays checked.
+    """
+    spec = skeleton.spec
+    gap = spec.alignment.clearance_mm
+    hit = closest_parts(skeleton, poses, skip, only, below=gap)
+    if hit is not None:
+        raise ClearanceError(*hit.parts, hit.where, gap, file=spec.source, key="fingers.*.base_mm",
+                             allowed="rays far enough apart to clear each other over the range of motion")
 
 
 def _where(finger_pose, thumb_pose) -> str:
