@@ -16,6 +16,8 @@ from rimcad.errors import InputError
 from rimcad.skeleton.parts import Feature, PartGeometry
 
 SAMPLE_STEP_MM = 0.25
+# A feature laid out at the minimum wall measures it to rounding: that much under it still passes.
+WALL_TOLERANCE_MM = 1e-9
 
 
 def samples(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -121,7 +123,7 @@ def walls(spec, part: PartGeometry) -> Iterator[Wall]:
         r = f.diameter_mm / 2
         my = np.where(body, part.half_height(pts[:, 0]) - np.abs(pts[:, 1]) - r, np.inf)
         mz = np.where(body, part.half_width(pts[:, 0]) - np.abs(pts[:, 2]) - r, np.inf)
-        ok = np.minimum(my, mz) >= wall - 1e-9
+        ok = np.minimum(my, mz) >= wall - WALL_TOLERANCE_MM
         keep = np.ones(len(pts), dtype=bool)
         # An open end breaks through the surface on purpose: its mouth is the stretch from the
         # end up to the first point that has the full wall.
@@ -153,7 +155,7 @@ def check_part(spec, part: PartGeometry) -> None:
     """Raise InputError at the first of the part's :func:`walls` under ``print.min_wall_mm``."""
     wall = spec.min_wall_mm
     for w in walls(spec, part):
-        if w.wall_mm >= wall - 1e-9:
+        if w.wall_mm >= wall - WALL_TOLERANCE_MM:
             continue
         if w.face is not None:
             raise InputError(f"{part.name}: {w.features[0]} leaves {max(w.wall_mm, 0):.2f} mm of wall to the {w.face}, "
