@@ -36,6 +36,7 @@ EXPECTED: dict[str, set[str]] = {
     "skins": {"casts", "model"},
     "mechanics": {"model", "report"},
     "mesh": {"assembly", "casts", "glb", "model", "parts", "plates", "report"},
+    "margins": set(),
     "folder": {"casts", "model", "plates", "report"},
     "cad": {"assembly", "casts", "parts"},
     "molds": {"casts", "report"},

@@ -21,6 +21,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("skeleton", ("rimcad.skeleton",)),
     ("skins and mechanics", ("rimcad.skins", "rimcad.mechanics")),
     ("meshes", ("rimcad.mesh",)),
+    ("margins", ("rimcad.margins",)),
     ("build folder", ("rimcad.folder", "rimcad.output_root")),
     ("CAD", ("rimcad.cad",)),
     ("molds", ("rimcad.molds",)),
