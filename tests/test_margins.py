@@ -150,10 +150,15 @@ def test_rays_moved_together_come_closer_and_under_the_clearance_exactly_when_ch
         default_spec, default_margins):
     """The little ray moved out 1 mm clears; back toward the ring by half of that it no longer
     does, nor at the base's spacing. The ring moved 3 mm toward the middle brings that pair
-    under. Each: the margin under alignment.clearance_mm exactly when check_clearance refuses,
+    under. The spread hand clears 0.5 mm and not 0.6. Each: the margin under alignment.clearance_mm exactly when check_clearance refuses,
     for the same two rays, and the first pair it refuses is closest_parts' first below it."""
     hands = {"little out 1 mm": _moved(default_spec, little=-1.0), "little out 0.5 mm": _moved(default_spec, little=-0.5),
              "ring in 3 mm": _moved(default_spec, little=-1.0, ring=3.0)}
+    # Its boxes and face planes part the spread hand's closest pair by 0.45 mm, the hulls' growth by
+    # 0.58: a clearance between those is the linear program's to judge.
+    for clearance in (0.5, 0.6):
+        hands[f"little out 1 mm, clearance {clearance}"] = _with(hands["little out 1 mm"], "alignment",
+                                                                 clearance_mm=clearance)
     got = {}
     for name, spec in hands.items():
         skeleton = build_skeleton(spec, walls=False)
@@ -170,22 +175,28 @@ def test_rays_moved_together_come_closer_and_under_the_clearance_exactly_when_ch
     default = default_margins["ray_clearance_mm"]["value"]
     assert got["little out 1 mm"]["value"] > got["little out 0.5 mm"]["value"] > default
     assert got["little out 1 mm"]["value"] >= got["little out 1 mm"]["limit"] > got["little out 0.5 mm"]["value"]
+    assert got["little out 1 mm, clearance 0.5"]["value"] >= 0.5 > 0.45
+    assert got["little out 1 mm, clearance 0.6"]["value"] < 0.6
     ring = got["ring in 3 mm"]
     assert ring["value"] < ring["limit"] and {ray_of(n) for n in _pair(ring["where"])} == {"middle", "ring"}
 
 
 def test_the_clearance_is_the_least_gap_over_every_pair_and_pose(skeleton):
     """closest_parts without a bar is the least over the walk (the branch and bound skips only
-    pairs it can: their boxes and face planes already part them further)."""
+    pairs it can: their boxes and face planes already part them further). With the index moved
+    3 mm toward the thumb, the thumb's pair with the least of those bounds is not the closest."""
     from rimcad.skeleton import clearance
 
-    spread = build_skeleton(_moved(skeleton.spec, little=-1.0), walls=False)
-    every = []
-    for fp, tp, a, b, wa, wb in clearance._walk(spread, None, frozenset(), None):
-        cheap = max(clearance._box_gap(wa, wb), clearance._face_gap(wa[2], wb[3]), clearance._face_gap(wb[2], wa[3]))
-        if cheap < 2.0:  # the rest cannot be the least
-            every.append(max(cheap, clearance._growth_gap(wa[2], wb[2])))
-    assert np.isclose(closest_parts(spread).gap_mm, min(every), rtol=0, atol=1e-9)
+    cases = [(_moved(skeleton.spec, little=-1.0), None),
+             (_moved(skeleton.spec, index=3.0), {frozenset(("thumb", "index"))})]
+    for spec, only in cases:
+        hand = build_skeleton(spec, walls=False)
+        every = []
+        for fp, tp, a, b, wa, wb in clearance._walk(hand, None, frozenset(), only):
+            cheap = max(clearance._box_gap(wa, wb), clearance._face_gap(wa[2], wb[3]), clearance._face_gap(wb[2], wa[3]))
+            if cheap < 3.0:  # the rest cannot be the least
+                every.append(max(cheap, clearance._growth_gap(wa[2], wb[2])))
+        assert np.isclose(closest_parts(hand, only=only).gap_mm, min(every), rtol=0, atol=1e-9)
 
 
 def _payload_finding(monkeypatch, default_spec, soft_kg: float | None, rigid_kg: float) -> dict:
