@@ -147,7 +147,8 @@ def walls(spec, part: PartGeometry) -> Iterator[Wall]:
 
 def thinnest_wall(spec, part: PartGeometry) -> Wall | None:
     """The thinnest of a part's :func:`walls` (None for a part with nothing walled):
-    :func:`check_part` refuses the part exactly when it is under ``print.min_wall_mm``."""
+    :func:`check_part` refuses the part exactly when it is under ``print.min_wall_mm`` by more
+    than :data:`WALL_TOLERANCE_MM`."""
     return min(walls(spec, part), key=lambda w: w.wall_mm, default=None)
 
 
