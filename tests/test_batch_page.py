@@ -31,7 +31,7 @@ def margins(wall, life, clearance, can) -> dict:
     return {"min_wall_mm": {"value": wall, "limit": 0.8, "unit": "mm"},
             "fatigue_life_cycles": {"value": life, "limit": 10000.0, "unit": "cycles"},
             "ray_clearance_mm": {"value": clearance, "limit": 0.2, "unit": "mm"},
-            "largest_can_mm": {"value": can, "limit": None, "unit": "mm"}}
+            "payload_g": {"value": can, "limit": None, "unit": "mm"}}
 
 
 def finding(check, ok, value=None, limit=None, unit="", stage="check", skipped=False) -> dict:
@@ -91,7 +91,7 @@ PLOTTED = 6  # p007 has no numeric hand length
 def no_sim(rs: list[dict]) -> list[dict]:
     rs = copy.deepcopy(rs)
     for r in rs:
-        for name in ("ray_clearance_mm", "largest_can_mm"):
+        for name in ("ray_clearance_mm", "payload_g"):
             if name in r["margins"]:
                 r["margins"][name]["value"] = None
         r["findings"] = [f for f in r["findings"] if f["stage"] != "sim"]
@@ -111,7 +111,7 @@ def test_csv_has_every_column_and_round_trips():
     header = list(got[0])
     fixed = ["id", "hand_length_mm", "hand_breadth_mm", "finger_length_mm.index", "finger_length_mm.middle",
              "finger_length_mm.ring", "finger_length_mm.little", "thumb_length_mm", "side", "sex", "status", "reason",
-             "mass_g", "min_wall_mm", "fatigue_life_cycles", "ray_clearance_mm", "largest_can_mm", "wire_lives", "seconds",
+             "mass_g", "min_wall_mm", "fatigue_life_cycles", "ray_clearance_mm", "payload_g", "wire_lives", "seconds",
              "artifacts_built", "artifacts_from_cache", "artifacts_kept"]
     groups = ["watertight", "nitinol_bore", "tendon paths free", "slices without warning", "fingertips follow the skeleton"]
     assert header == fixed + [c for g in groups for c in (g, f"{g} measured")]
@@ -137,7 +137,7 @@ def test_csv_has_every_column_and_round_trips():
 
     assert refused["status"] == "refused" and refused["reason"] == SCRIPT_REASON
     assert all(refused[m] == "" for m in ("mass_g", "min_wall_mm", "fatigue_life_cycles", "ray_clearance_mm",
-                                          "largest_can_mm", "wire_lives"))
+                                          "payload_g", "wire_lives"))
     assert all(refused[g] == "" for g in groups)
 
 
@@ -252,9 +252,9 @@ def test_margin_plots_draw_their_limits_and_say_when_nothing_was_measured():
 
     quiet = results.page_html(no_sim(rows()), SUMMARY)
     parse(quiet)
-    can = quiet[quiet.index('id="margin-largest_can_mm"'):]
+    can = quiet[quiet.index('id="margin-payload_g"'):]
     assert can[:can.index("</figure>")].count(results.NOT_MEASURED) == 1
-    assert 'id="margin-plot-largest_can_mm"' not in quiet and 'id="margin-plot-min_wall_mm"' in quiet
+    assert 'id="margin-plot-payload_g"' not in quiet and 'id="margin-plot-min_wall_mm"' in quiet
 
 
 def test_failures_are_counted_by_cause():

@@ -54,6 +54,8 @@ EXPECTED: dict[str, set[str]] = {
     "check": set(),
     "cli": set(),
     "__main__": set(),
+    "store": set(),  # a store holds what the artifacts made; no artifact's code reads it
+    "batch": set(),
 }
 
 

@@ -32,7 +32,7 @@ PAGE_FILE = "batch.html"
 
 FINGERS = ("index", "middle", "ring", "little")
 INPUTS = ("hand_length_mm", "hand_breadth_mm", *(f"finger_length_mm.{f}" for f in FINGERS), "thumb_length_mm", "side", "sex")
-MARGINS = ("min_wall_mm", "fatigue_life_cycles", "ray_clearance_mm", "largest_can_mm")
+MARGINS = ("min_wall_mm", "fatigue_life_cycles", "ray_clearance_mm", "payload_g")
 ARTIFACTS = ("built", "from_cache", "kept")
 STATUSES = ("passed", "failed", "refused", "error")
 
@@ -50,7 +50,7 @@ DRAW_ORDER = {"passed": 0, "failed": 1, "error": 2, "refused": 3}  # the rarer o
 
 # (margin, what it is, drawn on a log axis)
 MARGIN_PLOTS = (("min_wall_mm", "minimum wall", False), ("fatigue_life_cycles", "Nitinol fatigue life", True),
-                ("ray_clearance_mm", "ray clearance", False), ("largest_can_mm", "largest can held", False))
+                ("ray_clearance_mm", "ray clearance", False), ("payload_g", "payload held fingers down", False))
 
 
 # -- batch.csv ------------------------------------------------------------------------------

@@ -230,11 +230,11 @@ def _submit_hand(client, person: Person, sized: dict, root: Path, store_root: st
         parts = [artifacts[f"part-{k}"] for k in part_keys.values()]
         nodes.append(_node(client, artifacts, f"assembly-{key}", make_assembly, store_root, key, args, part_keys, *parts))
     hand = client.submit(finish_hand, spec, str(root), store_root, *nodes, key=f"hand-{person.id}", pure=False)
-    check = client.submit(check_hand, str(root), person.id, hand, key=f"check-{person.id}", pure=False)
+    check = client.submit(check_hand, str(root), person.id, sized["held"], hand, key=f"check-{person.id}", pure=False)
     chain = {"nodes": nodes, "hand": hand, "check": check, "last": check}
     if sim:
-        chain["sim"] = chain["last"] = client.submit(simulate_hand, str(root), person.id, spec, store_root, hand, check,
-                                                     key=f"sim-{person.id}", pure=False)
+        chain["sim"] = chain["last"] = client.submit(simulate_hand, str(root), person.id, spec, store_root, sized["held"],
+                                                     hand, check, key=f"sim-{person.id}", pure=False)
     return chain
 
 

@@ -38,7 +38,7 @@ def size_and_plan(person, base_path: str, root: str) -> dict:
     """The person sized on the base (a refusal is a result: its message) and, for a hand,
     what its folder under ``root`` lacks: the parts, casts and assembly to make."""
     from rimcad.build import plan_build
-    from rimcad.sizing import Measurements, scale_hand
+    from rimcad.sizing import Measurements, held_pairs, scale_hand
     from rimcad.skeleton import build_skeleton
 
     t0 = time.perf_counter()
@@ -54,6 +54,7 @@ def size_and_plan(person, base_path: str, root: str) -> dict:
     from rimcad.margins import wire_lives
 
     return {"id": person.id, "spec": spec, "seconds": time.perf_counter() - t0, "wires": wire_lives(spec),
+            "held": held_pairs(base, m),  # the ray pairs its clearance margin leaves out, as the sizing does
             "parts": [(key, part) for part, key, _ in walk.todo],
             "casts": [(c.mold_key, c.geom) for c in walk.cast_todo],
             # The assembly reads every part's STEP from the store: a node only when every part is
@@ -136,7 +137,7 @@ def _kept_row(root: str, person_id: str, manifest_sha256: str) -> dict:
     return row if isinstance(row, dict) and row.get("manifest_sha256") == manifest_sha256 else {}
 
 
-def check_hand(root: str, person_id: str, hand: dict) -> dict:
+def check_hand(root: str, person_id: str, held: frozenset, hand: dict) -> dict:
     """``rimcad check`` of the hand's folder, and its design margins (rimcad.margins); a
     previous run's, when made from this same folder (the manifest's hash)."""
     kept = _kept_row(root, person_id, hand["manifest_sha256"])
@@ -151,11 +152,11 @@ def check_hand(root: str, person_id: str, hand: dict) -> dict:
     folder = Path(hand["folder"])
     report = check_build(folder)
     skeleton = build_skeleton(load_hand(folder / "params.resolved.yaml"))
-    return {"findings": [f.record() for f in report.findings], "margins": margins(skeleton),
+    return {"findings": [f.record() for f in report.findings], "margins": margins(skeleton, clearance_skip=held),
             "seconds": time.perf_counter() - t0, "reused": False}
 
 
-def simulate_hand(root: str, person_id: str, spec, store_root: str, hand: dict, checked: dict) -> dict:
+def simulate_hand(root: str, person_id: str, spec, store_root: str, held: frozenset, hand: dict, checked: dict) -> dict:
     """``rimcad sim`` of the hand's folder (its pictures and renders/sim_checks.json), then
     ``rimcad build`` again so that its report shows them, as the README's sequence does."""
     kept = _kept_row(root, person_id, hand["manifest_sha256"])
@@ -172,5 +173,10 @@ def simulate_hand(root: str, person_id: str, spec, store_root: str, hand: dict, 
     findings += render(folder)
     write_sim_results(folder, findings)
     build(spec, root=root, jobs=1, store=Store(store_root))
-    return {"findings": [f.record() for f in findings], "seconds": time.perf_counter() - t0, "reused": False,
+    from rimcad.margins import margins
+    from rimcad.skeleton import build_skeleton
+
+    records = [f.record() for f in findings]
+    return {"findings": records, "seconds": time.perf_counter() - t0, "reused": False,
+            "margins": margins(build_skeleton(spec), records, clearance_skip=held),  # the grip's too
             "manifest_sha256": _manifest_sha256(folder)}

@@ -44,9 +44,9 @@ printer's bed is refused here, by the build's own mold and plate layout.
 
 from rimcad.sizing.measure import Measurements, measure
 from rimcad.sizing.rules import RULES, Factors, rule_for, scaled_tree
-from rimcad.sizing.solve import PLAUSIBLE_MM, at_breadth, factors, gap_floors, scale_hand, validated
+from rimcad.sizing.solve import PLAUSIBLE_MM, at_breadth, factors, gap_floors, held_pairs, scale_hand, validated
 from rimcad.sizing.user import apply_flags, is_user_file, load_hand, load_user_hand
 
 __all__ = ["Factors", "Measurements", "PLAUSIBLE_MM", "RULES", "apply_flags", "at_breadth", "factors", "gap_floors",
-           "is_user_file", "load_hand", "load_user_hand", "measure", "rule_for", "scale_hand", "scaled_tree",
+           "held_pairs", "is_user_file", "load_hand", "load_user_hand", "measure", "rule_for", "scale_hand", "scaled_tree",
            "validated"]

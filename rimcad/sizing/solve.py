@@ -268,6 +268,13 @@ def validated(base: HandSpec, f: Factors, name: str, side: str, source: str | No
     return spec
 
 
+def held_pairs(base: HandSpec, m: Measurements) -> frozenset:
+    """The pairs of rays the sizing leaves out of the clearance check of the hand sized to
+    ``m`` (:class:`GapFloors`' ``held``: they do not clear even at the base's spacing)."""
+    f = factors(base, m)
+    return gap_floors(base, dataclasses.replace(f, breadth=1.0, gaps=None), False).held
+
+
 def molds_fit_the_bed(skeleton) -> None:
     """Every mold piece lies on the printer's bed (``print.bed_mm``) as the print plates lay it
     (rimcad.plates.layout, the build's own rule, on the pieces the build makes): the palm's
