@@ -283,7 +283,8 @@ class _Walk:
                 self.from_store.append(c.name)
                 if self.reporter:
                     self.reporter.advance(f"{c.name} and molds", cached=True)
-        if self.assembly_todo and self.store.fetch(self.assembly_key, {"step": self.staging / self.assembly_files["step"]}):
+        if self.assembly_todo and self.store.fetch(self.assembly_key,
+                                                   {"step": self.staging / self.assembly_files["step"]}) is not None:
             self.from_store.append(self.assembly_name)
             if self.reporter:
                 self.reporter.advance(self.assembly_name, cached=True)

@@ -260,3 +260,33 @@ def test_people_the_sizing_refuses_are_rows_with_their_reason(tmp_path):
     assert "measurements.hand_length_mm" in got["short"]["reason"]
     assert got["narrow"]["sex"] == "female"
     assert not (tmp_path / "b" / "out").exists() or list((tmp_path / "b" / "out").iterdir()) == []
+
+
+def _make_or_die(store_root: str, key: str, marker: str) -> dict:
+    """A node's work that kills its own worker the first time, half way through its files."""
+    def make(paths):
+        paths["stl"].write_text("half")
+        if not Path(marker).exists():
+            Path(marker).write_text(str(os.getpid()))
+            os.kill(os.getpid(), signal.SIGKILL)
+        paths["step"].write_text("whole")
+        paths["stl"].write_text("whole")
+        return {"pid": os.getpid()}
+
+    record, made = Store(store_root).make(key, ("step", "stl"), make)
+    return {"made": made, "pid": record["result"]["pid"]}
+
+
+def test_a_worker_killed_mid_task_is_replaced_and_its_half_files_never_reach_the_store(tmp_path):
+    """Dask runs the node again on another worker; the store holds only the whole object."""
+    from dask.distributed import Client, LocalCluster
+
+    key = "ef" + "2" * 62
+    marker = tmp_path / "died"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0") as cluster, \
+            Client(cluster) as client:
+        got = client.submit(_make_or_die, str(tmp_path / "s"), key, str(marker), key="part-" + key).result(timeout=120)
+    store = Store(tmp_path / "s")
+    assert marker.exists() and got["made"] and got["pid"] != int(marker.read_text())
+    assert store.path(key, "stl").read_text() == "whole" and store.verify() == []
+    assert store.prune_partial() == 1  # the dead worker's half, never read

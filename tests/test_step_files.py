@@ -65,3 +65,33 @@ def test_a_rounded_corner_written_as_a_surface_of_revolution_reads_back_wrong_an
     kept = found["revolutions kept"]
     assert kept.value > kept.limit and kept.figures["volume_read_mm3"] > kept.figures["volume_written_mm3"]
     assert found["as built"].value <= found["as built"].limit
+
+
+_TWO_ASSEMBLIES = """
+import sys
+from pathlib import Path
+from rimcad.build import plan_build
+from rimcad.params import load_hand
+from rimcad.skeleton import build_skeleton
+from rimcad.cad.assembly import write_assembly_step
+folder, out = Path(sys.argv[1]), Path(sys.argv[2])
+walk = plan_build(build_skeleton(load_hand(folder / "params.resolved.yaml")), out / "plan")
+name, frames, colours = walk.assembly_args()
+steps = {p.name: folder / files["step"] for p, _, files, _ in walk.plan_parts}
+for i in (1, 2):
+    write_assembly_step(name, frames, steps, colours, out / f"assembly_{i}.step")
+"""
+
+
+def test_a_second_assembly_written_by_one_process_is_the_first_byte_for_byte(built, tmp_path):
+    """OCCT numbers assembly occurrences on from the process's last assembly, and wraps their
+    lines by the numbers' digits: a batch's worker writes many assemblies, each must be what
+    `rimcad build` writes."""
+    import subprocess
+    import sys
+
+    subprocess.run([sys.executable, "-c", _TWO_ASSEMBLIES, str(built.out_dir), str(tmp_path)], check=True)
+    first, second = ((tmp_path / f"assembly_{i}.step").read_bytes() for i in (1, 2))
+    assert second == first
+    assembly = next(a for a in _artifacts(built.out_dir) if a["kind"] == "assembly")
+    assert first == (built.out_dir / assembly["files"]["step"]).read_bytes()

@@ -26,7 +26,9 @@ from rimcad.params.schema import MeshSpec
 FIXED_STAMP = "2000-01-01T00:00:00"
 _STAMP = re.compile(r"(FILE_NAME\('[^']*',)'[^']*'")
 _PRODUCT = re.compile(r"PRODUCT\('[^']*',\s*'[^']*'")
-_NAUO = re.compile(r"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'")
+# An assembly occurrence, the whole entity: OCCT wraps its line where its id's digits put the
+# 72nd column, so a renumbered id must not keep the old id's line breaks.
+_NAUO = re.compile(r"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'([^;]*);")
 
 
 _ENTITY = re.compile(r"^#(\d+) = ", re.M)
@@ -40,8 +42,14 @@ def fixed_header(text: str) -> str:
     canonical order (OCCT writes them in the order of a hash map keyed by memory address)."""
     text = _STAMP.sub(lambda m: f"{m.group(1)}'{FIXED_STAMP}'", text, count=1)
     counter = iter(range(1, 1 << 30))
-    text = _NAUO.sub(lambda m: f"NEXT_ASSEMBLY_USAGE_OCCURRENCE('{next(counter)}'", text)
+    # Renumbered and written on one line (the 2nd assembly a process writes counts on from the
+    # 1st's ids, and would otherwise differ from the 1st in its line breaks alone).
+    text = _NAUO.sub(lambda m: f"NEXT_ASSEMBLY_USAGE_OCCURRENCE('{next(counter)}'{_one_line(m.group(1))};", text)
     return _sorted_styles(text)
+
+
+def _one_line(entity_text: str) -> str:
+    return re.sub(r"\n *", "", entity_text)
 
 
 def _sorted_styles(text: str) -> str:
