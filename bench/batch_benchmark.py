@@ -9,7 +9,7 @@ and noisy. Then the same sample again into a fresh folder sharing the first run'
 second clinic, or a batch rebuilt elsewhere): what a hand costs when every costly artifact is
 already made. Per-hand figures are medians over the batch's hands (their rows' stage times).
 
-    python bench/batch_benchmark.py [--sample 4] [--seed 0] [--repeat 1] [--sim]
+    python bench/batch_benchmark.py [--sample 4] [--seed 0] [--repeat 1] [--sim] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -67,6 +68,7 @@ def main() -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--repeat", type=int, default=1)
     p.add_argument("--sim", action="store_true", help="simulate each hand too (rimcad sim)")
+    p.add_argument("--keep", type=Path, metavar="DIR", help="keep the first 2-worker batch's folder here")
     a = p.parse_args()
     with tempfile.TemporaryDirectory(prefix="rimcad-batch-bench-") as tmp:
         tmp = Path(tmp)
@@ -77,6 +79,8 @@ def main() -> int:
         first = runs[2][0]
         warm = batch(tmp / "warm", a.sample, a.seed, 2, a.sim, cache=tmp / "w2_0" / "cache")
         overhead = scheduler_overhead()
+        if a.keep:
+            shutil.copytree(tmp / "w2_0", a.keep, ignore=shutil.ignore_patterns("cache"))
     n_built = len(first["built"])
     print(f"sample of {a.sample} (seed {a.seed}): {n_built} hands built, {a.sample - n_built} refused by the sizing; "
           f"simulation {'on' if a.sim else 'off'}; slicing {'on' if SLICING_OFF['RIMCAD_SLICER'] else 'off'}; "

@@ -65,6 +65,8 @@ def _batch(args) -> int:
         raise InputError("must be at least 1", key="--workers", value=args.workers, allowed="a positive integer")
     root = Path(args.out) if args.out else Path.cwd()
     check_output_root(root, "--out" if args.out else "the working folder")
+    if args.cache and Path(args.cache).exists() and not Path(args.cache).is_dir():
+        raise InputError("is not a folder", key="--cache", value=args.cache, allowed="a folder (made if missing)")
     load_hand(args.base)  # a bad base is bad input, said once, before a cluster starts
     if args.people is not None:
         people, source = read_people(args.people), str(args.people)

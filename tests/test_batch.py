@@ -114,15 +114,6 @@ def test_a_sample_is_built_and_checked_with_its_refusals_in_the_table(batch):
     assert "Dask dashboard: http://127.0.0.1:" in batch["restart"].stdout
 
 
-def test_the_check_of_each_built_hand_is_rimcad_checks(batch):
-    """A row's findings are what `rimcad check` finds in that folder (not a copy of a pass)."""
-    out = batch["out"]
-    first = next(r for r in rows(out).values() if r["status"] in ("passed", "failed"))
-    check = rimcad("check", str(out / "out" / first["id"]))
-    assert check.returncode == (0 if first["status"] == "passed" else 1), check.stdout[-3000:]
-    assert len(first["check"]["findings"]) > 100
-
-
 def test_a_killed_batch_restarts_without_rebuilding_what_was_done(batch):
     out, at_kill = batch["out"], batch["at_kill"]
     finished = [i for i, r in at_kill["rows"].items() if r["status"] in ("passed", "failed")]
@@ -167,6 +158,7 @@ def test_the_same_batch_runs_on_an_existing_cluster(batch, tmp_path):
     out = batch["out"]
     person = next(i for i, r in rows(out).items() if r["status"] in ("passed", "failed"))
     before = json.loads((out / "out" / person / "manifest.json").read_text())
+    checked_before = rows(out)[person]["check"]["findings"]
     shutil.rmtree(out / "out" / person)
     shutil.rmtree(out / "molds" / person)
     (out / "batch" / "rows" / f"{person}.json").unlink()
@@ -204,6 +196,9 @@ def test_the_same_batch_runs_on_an_existing_cluster(batch, tmp_path):
     again = rows(out)[person]
     a = again["artifacts"]
     assert a["built"] == 0 and a["from_cache"] == 27 and not a["check_reused"], a  # every part, cast and the assembly
+    # `rimcad check` ran again, on the cluster's workers, and found what it found the first time.
+    verdicts = [(f["artifact"], f["check"], f["ok"]) for f in checked_before]
+    assert len(verdicts) > 100 and [(f["artifact"], f["check"], f["ok"]) for f in again["check"]["findings"]] == verdicts
     after = json.loads((out / "out" / person / "manifest.json").read_text())
     same = {x["name"]: x.get("sha256") for x in before["artifacts"] if x["kind"] in ("part", "skin", "mold", "assembly")}
     assert {x["name"]: x.get("sha256") for x in after["artifacts"] if x["name"] in same} == same
@@ -241,6 +236,7 @@ def test_a_bad_table_is_refused_whole_before_anything_is_made(case, tmp_path):
     (("--sample", "2", "--workers", "0"), "key '--workers': must be at least 1"),
     (("--sample", "2", "--scheduler", "tcp://127.0.0.1:9"), "key '--scheduler': cannot reach the Dask scheduler"),
     (("--sample", "2", "--scheduler", "no address"), "key '--scheduler': cannot reach the Dask scheduler"),
+    (("--sample", "2", "--cache", __file__), "key '--cache': is not a folder"),
 ])
 def test_bad_arguments_are_one_line(args, expected, tmp_path):
     run = rimcad("batch", *args, "--out", str(tmp_path / "b"))

@@ -41,6 +41,7 @@ PEOPLE_FILE = "people.csv"  # with --sample: the people drawn
 NODES_FILE = "batch/nodes.json"  # the last run's artifact nodes: each one's key, and whether it was made
 LOCK_FILE = ".batch.lock"
 REASON_CHARS = 600
+WORKERS_WAIT_S = 30  # an existing cluster's workers may still be joining it
 
 
 @dataclass
@@ -83,6 +84,11 @@ def _client(workers: int | None, scheduler: str | None):
             raise InputError(f"cannot reach the Dask scheduler: {exc}", key="--scheduler", value=scheduler,
                              allowed="the address a running `dask scheduler` prints, e.g. tcp://10.0.0.5:8786") from None
         with client:
+            try:
+                client.wait_for_workers(1, timeout=WORKERS_WAIT_S)
+            except TimeoutError:
+                raise InputError(f"the scheduler has no worker (none joined in {WORKERS_WAIT_S} s)", key="--scheduler",
+                                 value=scheduler, allowed="a scheduler with `dask worker` processes attached") from None
             yield client
         return
     n = workers or os.cpu_count() or 1
@@ -146,7 +152,7 @@ def run_batch(people: list[Person], base: str | Path, root: str | Path, *, worke
             n_workers = len(client.scheduler_info()["workers"])
     result.dashboard = dashboard
     write_text(root / NODES_FILE, json.dumps(result.artifacts, indent=1, sort_keys=True) + "\n")
-    made = [a for a in result.artifacts.values() if isinstance(a, dict)]
+    made = [a for a in result.artifacts.values() if "made" in a]  # (not the nodes that failed)
     requested = sum(r.get("artifacts", {}).get("requested", 0) for r in result.rows)
     result.summary = {
         "people": len(people), "source": source, "workers": n_workers, "scheduler": scheduler or "local",
