@@ -46,6 +46,7 @@ def readme_args(line: int, out: Path, scheduler: str | None = None) -> list[str]
 ENV = {**os.environ, "RIMCAD_SLICER": ""}
 DASK = Path(sys.executable).with_name("dask")
 RUN_TIMEOUT_S = 2400  # a guard against a hang; the batch takes minutes
+KILL_AT_OBJECTS = 12  # of the two hands' 54 parts, casts and assemblies: killed with most to make
 
 
 def rimcad(*args, **kw) -> subprocess.CompletedProcess:
@@ -60,7 +61,7 @@ def rows(folder: Path) -> dict[str, dict]:
 @pytest.fixture(scope="module")
 def batch(tmp_path_factory):
     """The sample built into one folder: started, killed (SIGKILL to the batch, its cluster and
-    its workers) once a first hand is built and checked, then run again to the end."""
+    its workers) once the store holds a few of its artifacts, then run again to the end."""
     out = tmp_path_factory.mktemp("batch")
     args = [sys.executable, "-m", "rimcad", *readme_args(0, out)]
     log = (out.parent / "killed_batch.log").open("wb")
@@ -68,7 +69,7 @@ def batch(tmp_path_factory):
     deadline = time.monotonic() + RUN_TIMEOUT_S
     try:
         while time.monotonic() < deadline and proc.poll() is None:
-            if any(r["status"] in ("passed", "failed") for r in rows(out).values()):
+            if len(Store(out / "cache").keys()) >= KILL_AT_OBJECTS:
                 break
             time.sleep(0.5)
         assert proc.poll() is None, (out.parent / "killed_batch.log").read_text()  # still running: killed mid-way
@@ -84,7 +85,9 @@ def batch(tmp_path_factory):
 
 def test_the_readme_shows_the_two_runs_tested_here():
     first, second = (shlex.split(line) for line in README_LINES)
-    assert first[:4] == ["rimcad", "batch", "--sample", "6"] and "--seed" not in first  # the default seed, 0
+    # Seed 51: two hands the design makes and four it refuses (a refusal costs seconds, a built
+    # and checked hand minutes of CPU: this keeps the suite's time, and tests both outcomes).
+    assert first[:6] == ["rimcad", "batch", "--sample", "6", "--seed", "51"]
     assert "--workers" in first and first[first.index("--workers") + 1] == "2"
     assert second[2] == f"{README_FOLDER}/people.csv" and "--scheduler" in second
 
@@ -93,7 +96,7 @@ def test_a_sample_is_built_and_checked_with_its_refusals_in_the_table(batch):
     out = batch["out"]
     table = list(csv.DictReader((out / "batch.csv").open(encoding="utf-8")))
     assert [r["id"] for r in table] == [f"p{i:03d}" for i in range(1, 7)]
-    drawn = sample_people(6, 0)
+    drawn = sample_people(6, 51)
     assert [float(r["hand_length_mm"]) for r in table] == [p.hand_length_mm for p in drawn]
     assert read_people(out / "people.csv") == [
         p.__class__(**{**p.__dict__, "source": q.source}) for p, q in zip(drawn, read_people(out / "people.csv"))]
@@ -117,15 +120,16 @@ def test_a_sample_is_built_and_checked_with_its_refusals_in_the_table(batch):
 def test_a_killed_batch_restarts_without_rebuilding_what_was_done(batch):
     out, at_kill = batch["out"], batch["at_kill"]
     finished = [i for i, r in at_kill["rows"].items() if r["status"] in ("passed", "failed")]
-    assert finished
     after = rows(out)
     for person in finished:  # a whole hand: nothing made, nothing copied, its check reused
         a = after[person]["artifacts"]
         assert a["built"] == 0 and a["from_cache"] == 0 and a["made"] == [] and a["check_reused"], a
         assert after[person]["manifest_sha256"] == at_kill["rows"][person]["manifest_sha256"]
     nodes = json.loads((out / "batch" / "nodes.json").read_text())
-    made_again = [k for k, n in nodes.items() if n.get("made") and k.split("-", 1)[1] in at_kill["keys"]]
-    assert made_again == []
+    reused = [k for k in nodes if k.split("-", 1)[1] in at_kill["keys"]]
+    made_again = [k for k in reused if nodes[k].get("made")]
+    assert len(reused) >= KILL_AT_OBJECTS and made_again == []  # what the store held, the restart took
+    assert len(at_kill["keys"]) >= KILL_AT_OBJECTS
     assert any(n.get("made") for n in nodes.values()), "the restart had nothing left to build: killed too late"
     store = Store(out / "cache")
     assert store.verify() == []
