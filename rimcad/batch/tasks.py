@@ -158,7 +158,8 @@ def check_hand(root: str, person_id: str, held: frozenset, hand: dict) -> dict:
 
 def simulate_hand(root: str, person_id: str, spec, store_root: str, held: frozenset, hand: dict, checked: dict) -> dict:
     """``rimcad sim`` of the hand's folder (its pictures and renders/sim_checks.json), then
-    ``rimcad build`` again so that its report shows them, as the README's sequence does."""
+    ``rimcad build`` again so that its report shows them, as the README's sequence does
+    (``checked``: the check's node, which must read the folder before that build rewrites it)."""
     kept = _kept_row(root, person_id, hand["manifest_sha256"])
     if "sim" in kept:
         return {**kept["sim"], "reused": True}
