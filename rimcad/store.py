@@ -61,9 +61,6 @@ class Store:
         _check_label(label)
         return self._object(key) / label
 
-    def has(self, key: str) -> bool:
-        return (self._object(key) / RESULT).is_file()
-
     def keys(self) -> list[str]:
         objects = self.root / "objects"
         return sorted(p.name for p in objects.glob("*/*") if (p / RESULT).is_file()) if objects.is_dir() else []

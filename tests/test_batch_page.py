@@ -8,8 +8,6 @@ import copy
 import csv
 import io
 import re
-import subprocess
-import tempfile
 import xml.etree.ElementTree as ET
 from html import unescape
 from html.parser import HTMLParser
@@ -18,10 +16,9 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
-from outside import need
 from rimcad.batch import results
 from rimcad.check import check_group
-from test_reporting import CHROMIUM_FLAGS, VIRTUAL_TIME_MS
+from test_reporting import dumped_dom
 
 SVG = "{http://www.w3.org/2000/svg}"
 SCRIPT_REASON = "people.csv: key 'hand_length_mm': out of range for a human hand (got '<script>alert(1)</script>')"
@@ -285,16 +282,11 @@ def test_write_results_writes_both_files(tmp_path):
 
 
 def open_page(page: Path) -> dict[str, str]:
-    """Load the page in headless Chromium (tests/test_reporting.py's flags) and return the
+    """Load the page in headless Chromium (tests/test_reporting.py's dumped_dom) and return the
     body's data-* attributes and the recorded script errors (key ``errors``)."""
-    chromium = need("chromium")
-    with tempfile.TemporaryDirectory(prefix="rimcad-chromium-") as profile:
-        proc = subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
-                               f"--virtual-time-budget={VIRTUAL_TIME_MS}", "--dump-dom", page.resolve().as_uri()],
-                              capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    body = re.search(r"<body\b[^>]*>", proc.stdout)
-    html = re.search(r"<html\b[^>]*>", proc.stdout)
+    dom = dumped_dom(page)
+    body = re.search(r"<body\b[^>]*>", dom)
+    html = re.search(r"<html\b[^>]*>", dom)
     assert body and html, "no <body> in the dumped page"
     out = {k: unescape(v) for k, v in re.findall(r'data-([\w-]+)="([^"]*)"', body.group(0))}
     out["errors"] = dict((k, unescape(v)) for k, v in re.findall(r'data-([\w-]+)="([^"]*)"', html.group(0))).get("errors", "")

@@ -29,16 +29,21 @@ CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic
 VIRTUAL_TIME_MS = 30000
 
 
-def open_in_chromium(page: Path) -> dict[str, str]:
-    """Load the page and return what it recorded: the body's and the canvas's data-*
-    attributes and the page's recorded script errors (key ``errors``)."""
+def dumped_dom(page: Path) -> str:
+    """The page loaded in headless Chromium from disk, its scripts run to their end: the DOM."""
     chromium = need("chromium")
     with tempfile.TemporaryDirectory(prefix="rimcad-chromium-") as profile:
         proc = subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
                                f"--virtual-time-budget={VIRTUAL_TIME_MS}", "--dump-dom", page.resolve().as_uri()],
                               capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    dom = proc.stdout
+    return proc.stdout
+
+
+def open_in_chromium(page: Path) -> dict[str, str]:
+    """Load the page and return what it recorded: the body's and the canvas's data-*
+    attributes and the page's recorded script errors (key ``errors``)."""
+    dom = dumped_dom(page)
 
     def attrs(tag: str, pattern: str) -> dict[str, str]:
         m = re.search(rf"<{tag}\b{pattern}[^>]*>", dom)

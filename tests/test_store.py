@@ -61,7 +61,7 @@ def test_a_maker_that_fails_leaves_no_object_and_no_partial_folder(tmp_path):
 
     with pytest.raises(RuntimeError):
         store.make(KEY, ("step", "stl"), half)
-    assert not store.has(KEY) and list((store.root / "partial").iterdir()) == []
+    assert store.read(KEY) is None and list((store.root / "partial").iterdir()) == []
 
 
 def _make_slowly(root: str, key: str, log: str) -> None:
@@ -111,7 +111,7 @@ def test_a_maker_killed_half_way_leaves_only_a_partial_folder_that_is_pruned(tmp
     assert store.prune_partial() == 0  # alive: its lock is held, its folder kept
     os.kill(p.pid, signal.SIGKILL)
     p.join(30)
-    assert not store.has(KEY) and store.verify() == []
+    assert store.read(KEY) is None and store.verify() == []
     assert len(list((store.root / "partial").iterdir())) == 1
     assert store.prune_partial() == 1 and list((store.root / "partial").iterdir()) == []
     _, made = store.make(KEY, ("stl",), _write)  # the lock went with the process

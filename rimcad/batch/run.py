@@ -48,7 +48,6 @@ WORKERS_WAIT_S = 30  # an existing cluster's workers may still be joining it
 class BatchResult:
     rows: list[dict]
     summary: dict
-    dashboard: str = ""
     artifacts: dict = field(default_factory=dict)  # node key → what its worker did
 
     @property
@@ -150,7 +149,6 @@ def run_batch(people: list[Person], base: str | Path, root: str | Path, *, worke
             store.prune_partial()
             result = _run(client, people, base, root, store, sim, reporter)
             n_workers = len(client.scheduler_info()["workers"])
-    result.dashboard = dashboard
     write_text(root / NODES_FILE, json.dumps(result.artifacts, indent=1, sort_keys=True) + "\n")
     made = [a for a in result.artifacts.values() if "made" in a]  # (not the nodes that failed)
     requested = sum(r.get("artifacts", {}).get("requested", 0) for r in result.rows)
@@ -236,7 +234,8 @@ def _submit_hand(client, person: Person, sized: dict, root: Path, store_root: st
         parts = [artifacts[f"part-{k}"] for k in part_keys.values()]
         nodes.append(_node(client, artifacts, f"assembly-{key}", make_assembly, store_root, key, args, part_keys, *parts))
     hand = client.submit(finish_hand, spec, str(root), store_root, *nodes, key=f"hand-{person.id}", pure=False)
-    check = client.submit(check_hand, str(root), person.id, sized["held"], hand, key=f"check-{person.id}", pure=False)
+    check = client.submit(check_hand, str(root), person.id, spec, sized["held"], hand, key=f"check-{person.id}",
+                          pure=False)
     chain = {"nodes": nodes, "hand": hand, "check": check, "last": check}
     if sim:
         chain["sim"] = chain["last"] = client.submit(simulate_hand, str(root), person.id, spec, store_root, sized["held"],

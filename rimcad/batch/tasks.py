@@ -137,7 +137,7 @@ def _kept_row(root: str, person_id: str, manifest_sha256: str) -> dict:
     return row if isinstance(row, dict) and row.get("manifest_sha256") == manifest_sha256 else {}
 
 
-def check_hand(root: str, person_id: str, held: frozenset, hand: dict) -> dict:
+def check_hand(root: str, person_id: str, spec, held: frozenset, hand: dict) -> dict:
     """``rimcad check`` of the hand's folder, and its design margins (rimcad.margins); a
     previous run's, when made from this same folder (the manifest's hash)."""
     kept = _kept_row(root, person_id, hand["manifest_sha256"])
@@ -145,14 +145,12 @@ def check_hand(root: str, person_id: str, held: frozenset, hand: dict) -> dict:
         return {**kept["check"], "reused": True}
     from rimcad.check import check_build
     from rimcad.margins import margins
-    from rimcad.params import load_hand
     from rimcad.skeleton import build_skeleton
 
     t0 = time.perf_counter()
-    folder = Path(hand["folder"])
-    report = check_build(folder)
-    skeleton = build_skeleton(load_hand(folder / "params.resolved.yaml"))
-    return {"findings": [f.record() for f in report.findings], "margins": margins(skeleton, clearance_skip=held),
+    report = check_build(Path(hand["folder"]))
+    return {"findings": [f.record() for f in report.findings],
+            "margins": margins(build_skeleton(spec), clearance_skip=held),
             "seconds": time.perf_counter() - t0, "reused": False}
 
 
