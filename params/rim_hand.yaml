@@ -169,6 +169,9 @@ actuator:
   stall_torque_nm: 0.5
   spool_radius_mm: 10.0
   routing_length_mm: 150.0        # design choice: servos in a forearm pack, 150 mm from the wrist face
+  # Design choice: a small serial-bus servo of this stall torque stalls near 1.5 A. The grips and
+  # the palm experiments drive it at the paper's 200 mA: 0.2/1.5 of the stall force, 6.67 N.
+  stall_current_a: 1.5
 
 alignment:
   # Design choice: a tongue on the proximal rolling surface of each joint runs in a groove of the

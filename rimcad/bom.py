@@ -83,7 +83,7 @@ def bill_of_materials(skeleton: Skeleton, artifacts: list[dict]) -> list[dict]:
             f"excursion {excursion[tendon]:.1f} mm")
     for tendon, stroke in excursion.items():
         turns = stroke / (2 * math.pi * a.spool_radius_mm)
-        row("actuator", "servo with spool", tendon, 1, f"{a.stall_torque_nm:g} N·m stall, "
+        row("actuator", "servo with spool", tendon, 1, f"{a.stall_torque_nm:g} N·m stall at {a.stall_current_a:g} A, "
             f"{a.spool_radius_mm:g} mm spool", None,
             f"stroke {stroke:.1f} mm = {turns:.2f} spool turns; up to {stall_n:.0f} N of tendon force")
 

@@ -242,6 +242,16 @@ class ActuatorSpec:
     spool_radius_mm: float = param(hi=100.0, why="stock servo and spool")
     # Each tendon's run from its exit at the wrist to its spool.
     routing_length_mm: float = param(hi=2000.0, why="where the servo pack sits, not the hand's size")
+    # The current at which the servo stalls. A servo's torque is close to proportional to its
+    # current, so a current-limited servo (section 4.4 drives each tendon "with a constant current
+    # of 200 mA") pulls stall force × current / this. The paper names no servo: this is the one
+    # input that turns its 200 mA into a tendon force, used by every grip and experiment alike.
+    stall_current_a: float = param("A", lo=0.0, lo_open=True, hi=20.0, why="stock servo")
+
+    def tendon_force_n(self, current_a: float) -> float:
+        """The tendon force (N) of a servo held at ``current_a`` (A), torque in proportion to
+        current, capped at the stall force."""
+        return self.max_tendon_force_n * min(current_a / self.stall_current_a, 1.0)
 
     @property
     def max_tendon_force_n(self) -> float:

@@ -54,12 +54,10 @@ MAX_MOVE_MM = 10.0
 # The grip's force range: the 200 mA force times these, then the servos' stall (the parameters'
 # actuator.max_tendon_force_n), each held both ways. Design choice: doublings, to the stall.
 FORCE_STEPS = (2.0, 4.0)
-# The grip's tendon force. Section 4.4: every grasp and payload test drives each actuator "with a
-# constant current of 200 mA", not at stall. A servo's torque is close to proportional to its
-# current; design choice: a small serial-bus servo of the parameters' stall torque (0.5 N·m)
-# stalls near 1.5 A, so 200 mA gives 0.2/1.5 of the stall force (6.7 N on the 10 mm spool).
+# The grip's current. Section 4.4: every grasp and payload test drives each actuator "with a
+# constant current of 200 mA", not at stall; the parameters' servo turns it into a tendon force
+# (actuator.stall_current_a: 6.67 N on the default hand).
 GRIP_CURRENT_A = 0.2
-STALL_CURRENT_A = 1.5
 # Design choice: the servos wind the tendons in over this ramp (0 to the grip force) before the
 # hold is timed; the fingers reach the can within about 0.1 s of it (measured).
 CLOSE_S = 0.5
@@ -79,7 +77,7 @@ class Grip:
 
 def grip_force_n(spec) -> float:
     """The tendon force of the paper's 200 mA grips (:data:`GRIP_CURRENT_A`), inside ctrlrange."""
-    return spec.actuator.max_tendon_force_n * GRIP_CURRENT_A / STALL_CURRENT_A
+    return spec.actuator.tendon_force_n(GRIP_CURRENT_A)
 
 
 def grip_actuators(model, side: str, tendons=GRIP_TENDONS) -> list[int]:
