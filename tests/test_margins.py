@@ -209,7 +209,10 @@ def _payload_finding(monkeypatch, default_spec, soft_kg: float | None, rigid_kg:
 
     monkeypatch.setattr(grip, "power_grip", power_grip)
     monkeypatch.setattr(grip, "rigid_palm", lambda model, side, overlay=False: "overlay" if overlay else "rigid")
-    (finding,) = grasp_checks.check_payload("soft", types.SimpleNamespace(spec=default_spec))
+    from rimcad.sim.objects import PAPER_HAND_LENGTH_MM, objects_for
+
+    build = types.SimpleNamespace(spec=default_spec, objects=objects_for(PAPER_HAND_LENGTH_MM))
+    (finding,) = grasp_checks.check_payload("soft", build)
     return finding.record()
 
 

@@ -1,6 +1,7 @@
 """A build folder as the model reads it: its manifest (read as rimcad check reads it), its
 parameters (which must be the manifest's), its skeleton, its parts' STL files and its skins'
-entries; refused with the reason when anything is missing or does not match."""
+entries, and the paper's test objects in proportion to its length; refused with the reason when
+anything is missing or does not match."""
 
 from __future__ import annotations
 
@@ -11,8 +12,10 @@ from rimcad.errors import InputError
 from rimcad.folder import MANIFEST, SIM_DIR, read_manifest
 from rimcad.params import load_hand
 from rimcad.params.schema import HandSpec
+from rimcad.sim.objects import TestObject, objects_for
 from rimcad.sim.skin import skin_pieces
 from rimcad.skeleton import Skeleton, build_skeleton
+from rimcad.skins.measure import measure
 
 
 @dataclass(frozen=True)
@@ -23,6 +26,7 @@ class BuildFolder:
     skeleton: Skeleton
     stl: dict[str, Path]  # part name → absolute STL path
     skins: dict[str, dict]  # skin artifact name → its manifest entry (mass_g, volume_mm3, frame)
+    objects: tuple[TestObject, ...]  # the paper's test objects in proportion to this hand's length
 
     @property
     def sim_dir(self) -> Path:
@@ -66,7 +70,7 @@ def read_build(build_dir: Path) -> BuildFolder:
     if not want <= set(skins):
         raise InputError(f"the manifest lists no skin {sorted(want - set(skins))}", file=str(path),
                          allowed="a build with its skins (rimcad build writes them): run rimcad build again")
-    return BuildFolder(folder, manifest, spec, skeleton, stl, skins)
+    return BuildFolder(folder, manifest, spec, skeleton, stl, skins, objects_for(measure(spec)["hand_length_mm"]))
 
 
 def modelled_parts(skeleton: Skeleton) -> list:

@@ -140,7 +140,7 @@ def check_payload(model, build: BuildFolder) -> list[Finding]:
     soft = grip.power_grip(model, spec, payload=True)
     rigid = grip.power_grip(grip.rigid_palm(model, spec.side), spec, payload=True)
     overlay = grip.power_grip(grip.rigid_palm(model, spec.side, overlay=True), spec, payload=True)
-    can = object_named(CAN).mass_kg
+    can = object_named(build.objects, CAN).mass_kg
 
     def held(g):  # a grip that lost the can under its own weight held less than the can
         return g.payload_kg if g.payload_kg is not None else 0.0

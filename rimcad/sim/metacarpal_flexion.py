@@ -29,7 +29,7 @@ from rimcad.mesh.validity import Finding
 from rimcad.sim import grip, scheme
 from rimcad.sim.build_folder import BuildFolder
 from rimcad.sim.grasp_checks import in_palm
-from rimcad.sim.objects import BALL
+from rimcad.sim.objects import BALL, object_named
 from rimcad.sim.rays import load_mujoco
 from rimcad.units import M_PER_MM
 
@@ -93,7 +93,8 @@ def check_metacarpal_flexion(model, build: BuildFolder) -> list[Finding]:
            for ray in MEASURED}
     ranges = {ray: build.skeleton.fingers[ray].cmc_rom_deg[1] for ray in MEASURED}
     ok = ball.finite and not ball.warnings and ball.hold_move_mm < grip.MAX_MOVE_MM
-    detail = (f"the 70 mm ball gripped palm-up at {ball.force_n:.2f} N (the paper's 200 mA); three markers on "
+    diameter = object_named(build.objects, BALL).diameter_mm
+    detail = (f"the {diameter:.1f} mm ball gripped palm-up at {ball.force_n:.2f} N (the paper's 200 mA); three markers on "
               f"each of the 3rd, 4th and 5th metacarpals, their axes by SVD, flexion out of the 3rd's plane "
               f"(less the neutral pose's {rest['ring']:.1f}° and {rest['little']:.1f}°): "
               + ", ".join(f"{'4th' if ray == 'ring' else '5th'} {flexion[ray]:.1f}° (its CMC {cmc[ray]:.1f}°, "
@@ -106,5 +107,5 @@ def check_metacarpal_flexion(model, build: BuildFolder) -> list[Finding]:
     figures = {**{f"{ray} flexion deg": flexion[ray] for ray in MEASURED},
                **{f"paper {ray} flexion deg": PAPER_DEG[ray] for ray in MEASURED},
                **{f"{ray} cmc deg": cmc[ray] for ray in MEASURED}}
-    return [Finding(f"{SIM_DIR}/{SCENE_FILE}", "metacarpal flexion on the 70 mm ball, by markers and SVD", ok,
+    return [Finding(f"{SIM_DIR}/{SCENE_FILE}", "metacarpal flexion on the baseball, by markers and SVD", ok,
                     detail, value=flexion["little"], unit="°", figures=figures)]

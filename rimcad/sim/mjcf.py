@@ -459,7 +459,7 @@ def _hand_xml(build: BuildFolder) -> tuple[ET.Element, dict[str, ET.Element]]:
 def skin_layout(build: BuildFolder) -> dict[tuple[str, str], list]:
     """(ray, segment) → [(skin piece, mass kg, contact)]: every skin piece on the body it covers,
     a sleeve's manifest mass split by its pieces' volumes (rimcad.sim.skin)."""
-    can = object_named(CAN)
+    can = object_named(build.objects, CAN)
     pieces = skin.skin_pieces(build.skeleton)
     volume = {}
     for p in pieces:

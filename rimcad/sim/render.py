@@ -54,7 +54,7 @@ def _draw(build_dir: Path) -> list[Path]:
     from rimcad.atomic import write_bytes
     from rimcad.sim import grip, scheme
     from rimcad.sim.build_folder import read_build
-    from rimcad.sim.objects import CAN, OBJECTS
+    from rimcad.sim.objects import CAN, NAMES
 
     build = read_build(build_dir)
     model = mujoco.MjModel.from_xml_path(str(build.sim_dir / SCENE_FILE))
@@ -65,7 +65,7 @@ def _draw(build_dir: Path) -> list[Path]:
         camera = mujoco.MjvCamera()
 
         rgba = model.geom_rgba.copy()
-        objects = [model.geom(o.name).id for o in OBJECTS]
+        objects = [model.geom(name).id for name in NAMES]
         palm = model.body(scheme.palm_name(build.spec.side)).id
 
         def shot(name: str, lookat, distance: float, azimuth: float | None = None,

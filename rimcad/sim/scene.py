@@ -6,7 +6,8 @@ the text of ``sim/scene.xml`` and its keyframes' qpos. The scene only includes t
 adds to it (Menagerie style); the keyframes live here, not in the hand file, because their qpos
 holds the free objects too.
 
-- **Objects** (free bodies, the paper's test objects, :data:`OBJECTS`): the 64 mm × 80 mm can
+- **Objects** (free bodies, the paper's test objects in proportion to the hand's length,
+  ``build.objects``, rimcad.sim.objects): the 64 mm × 80 mm can (on the paper's hand)
   lies in the palm at the grasp position, across the fingers, 0.5 mm above the hand's surfaces
   (:data:`REST_GAP_MM`), so nothing touches in the neutral pose and it settles onto the palm when
   the simulation starts; the 65 mm × 120 mm cylinder and the 70 mm ball stand on the floor behind
@@ -37,7 +38,7 @@ import numpy as np
 from rimcad.folder import HAND_FILE
 from rimcad.mechanics import nitinol
 from rimcad.sim import scheme
-from rimcad.sim.objects import CAN, OBJECT_FRICTION, OBJECTS
+from rimcad.sim.objects import CAN, OBJECT_FRICTION
 from rimcad.sim.skin import PAD_CONTACT_BIT
 from rimcad.sim.xml import as_written, fmt, parse_scene, quat, sub, text, vec
 from rimcad.skeleton.frames import apply, rot_x
@@ -105,9 +106,9 @@ def can_pose_hand(skeleton) -> tuple[np.ndarray, np.ndarray]:
     return np.array([x, 0.0, z]), np.array([0.0, 0.0, 1.0])
 
 
-def _objects_xml(world: ET.Element, placements: dict[str, np.ndarray]) -> None:
+def _objects_xml(world: ET.Element, objects, placements: dict[str, np.ndarray]) -> None:
     bits = str(1 | PAD_CONTACT_BIT)  # the hand, the floor and the palm pad (rimcad.sim.skin)
-    for o in OBJECTS:
+    for o in objects:
         pos, quat = placements[o.name][:3], placements[o.name][3:]
         body = sub(world, "body", name=o.name, pos=vec(pos), quat=vec(quat))
         sub(body, "freejoint", name=f"{o.name}_free")
@@ -130,7 +131,7 @@ class Key:
     solved: object = None  # the static solve it came from (rimcad.sim.hold.Hold), if any
 
 
-def _scene_xml(spec, skeleton, placements, keys: dict[str, Key] | None, floor_z_m: float) -> str:
+def _scene_xml(spec, skeleton, objects, placements, keys: dict[str, Key] | None, floor_z_m: float) -> str:
     pts = _world(_hand_points(skeleton))
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     centre = (lo + hi) / 2
@@ -154,7 +155,7 @@ def _scene_xml(spec, skeleton, placements, keys: dict[str, Key] | None, floor_z_
     sub(world, "light", pos=vec([*metres(centre[:2]), 1.0]), dir="0 0 -1", directional="true")
     sub(world, "geom", name="floor", pos=vec([0.0, 0.0, floor_z_m]), size="0 0 0.05", type="plane",
          material="groundplane")
-    _objects_xml(world, placements)
+    _objects_xml(world, objects, placements)
     if keys:
         key = sub(root, "keyframe")
         for name in KEYS:
@@ -163,25 +164,25 @@ def _scene_xml(spec, skeleton, placements, keys: dict[str, Key] | None, floor_z_
     return text(root)
 
 
-def _placements(skeleton, can_y_mm: float, floor_z_mm: float) -> dict[str, np.ndarray]:
+def _placements(skeleton, objects, can_y_mm: float, floor_z_mm: float) -> dict[str, np.ndarray]:
     """pos (m) and quat of each object in the world: the can in the palm, the others parked."""
-    parked = _parked(skeleton, floor_z_mm)
+    parked = _parked(skeleton, objects, floor_z_mm)
     centre, _ = can_pose_hand(skeleton)
     centre = centre + np.array([0.0, can_y_mm, 0.0])
     # The can's axis is its geom's z; across the fingers it is the hand's z, i.e. the mount's turn.
     return {**parked, CAN: np.concatenate([metres(_world(centre)), quat(MOUNT)])}
 
 
-def _parked(skeleton, floor_z_mm: float) -> dict[str, np.ndarray]:
+def _parked(skeleton, objects, floor_z_mm: float) -> dict[str, np.ndarray]:
     """Every object standing on the floor behind the wrist (proximal of the carpal block), in a
     row across, :data:`PARK_GAP_MM` apart and that far from the hand's rearmost part."""
     pts = _world(_hand_points(skeleton))
     rear = min(float(pts[:, 0].min()), -skeleton.spec.palm.carpal_depth_mm)  # the carpal block's wrist face
-    widest = max(o.diameter_mm for o in OBJECTS)
+    widest = max(o.diameter_mm for o in objects)
     x = rear - PARK_GAP_MM - widest / 2
-    y = float(pts[:, 1].mean()) - (sum(o.diameter_mm for o in OBJECTS) + PARK_GAP_MM * (len(OBJECTS) - 1)) / 2
+    y = float(pts[:, 1].mean()) - (sum(o.diameter_mm for o in objects) + PARK_GAP_MM * (len(objects) - 1)) / 2
     out = {}
-    for o in OBJECTS:
+    for o in objects:
         r = o.diameter_mm / 2
         half = r if o.height_mm is None else o.height_mm / 2
         out[o.name] = np.array([*metres([x, y + r, floor_z_mm + half]), 1.0, 0.0, 0.0, 0.0])
@@ -204,7 +205,8 @@ def scene_spec(build, hand_xml: str):
     scene :func:`scene` places the can in and finds the keyframes of."""
     skeleton = build.skeleton
     floor_z = _floor_z_mm(skeleton)
-    text = _scene_xml(build.spec, skeleton, _placements(skeleton, _HIGH_MM, floor_z), None, float(metres(floor_z)))
+    text = _scene_xml(build.spec, skeleton, build.objects, _placements(skeleton, build.objects, _HIGH_MM, floor_z), None,
+                      float(metres(floor_z)))
     return parse_scene(text, hand_xml, next(iter(build.stl.values())).parent)
 
 
@@ -293,7 +295,7 @@ def scene(build, mjspec, undamped) -> tuple[str, dict[str, Key]]:
     spec, skeleton = build.spec, build.skeleton
     side = spec.side
     floor_z = _floor_z_mm(skeleton)
-    placements = _placements(skeleton, _rest_can(undamped, side), floor_z)
+    placements = _placements(skeleton, build.objects, _rest_can(undamped, side), floor_z)
     mjspec.body(CAN).pos = as_written(placements[CAN][:3])  # the model the scene's text gives
     model = mjspec.compile()
     data = mujoco.MjData(model)
@@ -302,7 +304,7 @@ def scene(build, mjspec, undamped) -> tuple[str, dict[str, Key]]:
     # onto the fingertips and beyond).
     adr = model.jnt_qposadr[model.body(CAN).jntadr[0]]
     aside = model.qpos0.copy()
-    aside[adr:adr + 7] = _parked(skeleton, floor_z)[CAN]
+    aside[adr:adr + 7] = _parked(skeleton, build.objects, floor_z)[CAN]
     rest = {model.joint(j).name: 0.0 for j in hold.named_joints(model)}  # the wires straight
     passive = {scheme.joint_name(side, f.name, "cmc") for f in skeleton.fingers.values() if f.cmc_rom_deg is not None}
     functional = {scheme.joint_name(side, f, j): math.radians(nitinol.FUNCTIONAL_ANGLE_DEG[j])
@@ -331,4 +333,4 @@ def scene(build, mjspec, undamped) -> tuple[str, dict[str, Key]]:
     ctrl[grip.grip_actuators(model, side)] = grip.grip_force_n(spec)
     gripped = grip.power_grip(model, spec, hold_gravity=None).qpos  # as the scene stands: palm-up
     keys["power_grip"] = Key(hold.settle(model, gripped, ctrl, SETTLE_S), ctrl, None)
-    return _scene_xml(spec, skeleton, placements, keys, float(metres(floor_z))), keys
+    return _scene_xml(spec, skeleton, build.objects, placements, keys, float(metres(floor_z))), keys

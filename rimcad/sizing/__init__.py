@@ -9,7 +9,7 @@ A person is described by what a ruler measures (README, "Sizing a hand to a pers
   joint line, where the digit bends) to its tip.
 
 Each is matched on the base hand, never typed in, over its skin as a person's hand is measured
-over theirs (:func:`rimcad.sizing.measure.measure`): the wrist crease is the carpal block's wrist face (design choice:
+over theirs (:func:`rimcad.skins.measure.measure`): the wrist crease is the carpal block's wrist face (design choice:
 the block stands for the carpal rows, and the distal wrist crease lies over their proximal
 edge), the breadth spans the index's and the little finger's skin sleeves where they start at
 the knuckles, a finger's length is its MCP rolling contact to its sleeve's tip (Table 1's three
@@ -33,7 +33,8 @@ measurement to change and the limit it crosses (found by bisection on those same
 the breadth read off the gaps' floors, so the guard rails are the design's own and never a
 second copy of them).
 
-The package: ``measure`` (a hand measured over its skin), ``rules`` (each parameter's scaling
+The package (a hand is measured over its skin by :mod:`rimcad.skins.measure`, below the model,
+which scales the paper's test objects by the same length): ``rules`` (each parameter's scaling
 rule and the scaled parameter tree), ``solve`` (the factors that give the measurements, and the
 refusals), ``user`` (user files, command-line flags, and the reader of either kind of file),
 ``coverage`` (the region of lengths and breadths the sizing accepts, and the share of the
@@ -42,7 +43,7 @@ sits above the molds and the print plates because a hand whose mold pieces do no
 printer's bed is refused here, by the build's own mold and plate layout.
 """
 
-from rimcad.sizing.measure import Measurements, measure
+from rimcad.skins.measure import Measurements, measure
 from rimcad.sizing.rules import RULES, Factors, rule_for, scaled_tree
 from rimcad.sizing.solve import PLAUSIBLE_MM, at_breadth, factors, gap_floors, held_pairs, scale_hand, validated
 from rimcad.sizing.user import apply_flags, is_user_file, load_hand, load_user_hand

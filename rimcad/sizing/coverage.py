@@ -48,7 +48,7 @@ from rimcad.errors import InputError
 from rimcad.params.load import parse_hand
 from rimcad.params.schema import HandSpec
 from rimcad.skeleton import build_skeleton
-from rimcad.sizing.measure import Measurements, measure
+from rimcad.skins.measure import Measurements, measure
 from rimcad.sizing.rules import scaled_tree
 from rimcad.sizing.solve import PLAUSIBLE_MM, factors, narrowest_mm, validated
 

@@ -15,7 +15,7 @@ from rimcad.params.load import parse_hand
 from rimcad.params.schema import FINGERS, HandSpec
 from rimcad.skeleton import build_skeleton
 from rimcad.skeleton.clearance import ClearanceError, check_clearance
-from rimcad.sizing.measure import Measurements, measure
+from rimcad.skins.measure import Measurements, measure
 from rimcad.sizing.rules import Factors, scaled_tree
 
 # Plausibility bounds, to catch a unit slip (cm for mm) before any rule is tried; design choice,

@@ -8,7 +8,7 @@ from pathlib import Path
 from rimcad.errors import KEY_CHARS, InputError, shorten
 from rimcad.params.load import _Reader, check_name, parse_hand, read_yaml
 from rimcad.params.schema import FINGERS, SIDES, HandSpec
-from rimcad.sizing.measure import Measurements, measure
+from rimcad.skins.measure import Measurements, measure
 from rimcad.sizing.solve import scale_hand
 
 USER_KEYS = ("base", "measurements")
