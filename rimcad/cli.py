@@ -36,6 +36,8 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("sim", help="run the simulation checks on a build folder's MuJoCo model; exit 1 on a failure")
     s.add_argument("dir", help="a build folder holding manifest.json and sim/")
     s.add_argument("--no-render", action="store_true", help="skip the pictures (DIR/renders/*.png)")
+    s.add_argument("--quick", action="store_true",
+                   help="skip the palm experiments (payload, contact area, metacarpal flexion, largest can)")
     t = sub.add_parser("batch", help="a hand for each person of a table: built, checked and simulated on Dask")
     t.add_argument("people", nargs="?", help="a CSV table: id, hand_length_mm, hand_breadth_mm, ... (README: batches)")
     t.add_argument("--sample", type=int, metavar="N", help="instead of a table: N people drawn from ANSUR II")
@@ -121,7 +123,7 @@ def _main(argv: list[str] | None) -> int:
             from rimcad.console import print_report
             from rimcad.sim import run_checks
 
-            report = Report(Path(args.dir), run_checks(Path(args.dir)))
+            report = Report(Path(args.dir), run_checks(Path(args.dir), experiments=not args.quick))
             if not args.no_render:
                 from rimcad.sim.render import render
 

@@ -14,7 +14,8 @@ manifold3d accepts it, the manifest's volume), every mold set castable (pieces a
 skin within 1 %, every skin face cast, no undercut, each piece pulls free), every skin fits its
 skeleton, the parts clear each other and the tendons run free over the range of motion (for the
 narrowest hand, the guard rail's claim); the MJCF compiles and its fingertips follow the
-skeleton's forward kinematics, as `rimcad sim` checks. The cheap levels of the whole sweep,
+skeleton's forward kinematics, as `rimcad sim` checks, and the smallest passes every
+`rimcad sim` check with the paper's objects in proportion to it. The cheap levels of the whole sweep,
 both sides, are tests/test_scale.py.
 """
 
@@ -106,27 +107,28 @@ def test_the_model_compiles_and_its_fingertips_follow_the_skeleton(extreme):
     assert len(tips) == 5 and all(f.ok for f in tips), [f.detail for f in tips if not f.ok]
 
 
-def test_the_small_thumbs_tendons_pull_and_its_palm_squeezes_as_the_default_does(extreme):
-    """The thumb's five tendons pulled alone at the stall force, and the palm squeezed across,
-    on the smallest left hand: its light thumb stays stable under the explicit damping (critical
-    damping alone blew its MCP and IP up in 24 ms) and the squeeze runs across a mirrored palm.
-    (Its fingers reach and hold their couplings too, but the index's and middle's skins press on
-    their neighbours' at the narrowest gaps, and their friction keeps those fingers from coming
-    back within 5° of neutral: see the README's per-user hands.)"""
+def test_the_smallest_left_hand_passes_every_simulation_check(extreme):
+    """The smallest left hand, its rays at their least clearance, passes every `rimcad sim` check,
+    gripping the paper's objects in proportion to its 165 mm (a 54.0 mm can). Among them: its
+    light thumb's five tendons pulled alone stay stable under the explicit damping (critical
+    damping alone blew its MCP and IP up in 24 ms); the squeeze runs across a mirrored palm; and
+    the rigid palm it is compared with loses the cylinder palm-up, which the contact area reports
+    and does not fail, as the payload does not fail a rigid palm that cannot hold the can."""
     name, result = extreme
     if name != "smallest_left":
-        pytest.skip("the claim is about the smallest thumb")
-    from rimcad.sim import checks as simchecks
-    from rimcad.folder import HAND_FILE
+        pytest.skip("the claim is about the smallest hand")
+    from rimcad.sim import run_checks
     from rimcad.sim.build_folder import read_build
+    from rimcad.sim.objects import CAN, object_named
 
-    build = read_build(result.out_dir)
-    _, models = simchecks.check_compiles(build)
-    pulls, _ = simchecks.check_pulls(models[HAND_FILE], build)
-    thumb = [f for f in pulls if f.artifact == "lh_thumb"]
-    assert len(thumb) == 16 and all(f.ok for f in thumb), [f"{f.check}: {f.detail}" for f in thumb if not f.ok]
-    (squeeze,) = simchecks.check_palm_compression(models[HAND_FILE], build)
-    assert squeeze.ok, squeeze.detail
+    assert object_named(read_build(result.out_dir).objects, CAN).diameter_mm == pytest.approx(54.0, abs=0.05)
+    findings = run_checks(result.out_dir)
+    failed = [f"{f.artifact}: {f.check}: {f.detail}" for f in findings if not f.ok and not f.skipped]
+    assert not failed, failed
+    assert [f for f in findings if f.artifact == "lh_thumb" and "pull" in f.check]  # the light thumb's, passed
+    (contact,) = [f for f in findings if f.check == "contact area: the cylinder gripped, soft palm and rigid"]
+    assert contact.figures["rigid palm %"] == 0.0 and "rigid palm" in contact.detail and "(lost)" in contact.detail
+    assert contact.figures["soft palm %"] > 5.0  # the soft palm holds it (measured 11.5 %)
 
 
 def test_a_left_hands_joints_carry_lh_names_and_flex_toward_the_palm(extreme):

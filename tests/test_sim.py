@@ -27,7 +27,8 @@ from rimcad.sim import grip, run_checks, scene, state, write_sim
 from rimcad.folder import HAND_FILE, SCENE_FILE
 from rimcad.sim.hinges import HELPERS, cmc_hinges, relative_pose, rolling_hinges, thumb_hinges, thumb_relative_pose
 from rimcad.sim.build_folder import read_build
-from rimcad.sim.objects import OBJECTS
+from rimcad.sim.objects import PAPER_HAND_LENGTH_MM
+from rimcad.skins.measure import measure
 from rimcad.sim.scene import MOUNT
 from rimcad.skeleton.bodies import tendon_points
 
@@ -107,7 +108,8 @@ def test_every_check_of_the_list_was_run(findings):
                  "hand mass = parts + skins", "power grip holds the can palm-up and fingers down, slack tendons lose it",
                  "power grip holds from 200 mA to the servos' stall", "payload: the soft palm holds more than the can", "palm compression at 32 N is the paper's 18 mm",
                  "contact area: the cylinder gripped, soft palm and rigid",
-                 "metacarpal flexion on the 70 mm ball, by markers and SVD",
+                 "metacarpal flexion on the baseball, by markers and SVD",
+                 "largest can held at 200 mA, palm-up and fingers down",
                  "keyframes hold their equalities and their meaning"):
         assert len(by[once]) == 1, once
     every_ray = ["fingertip follows the skeleton", "flexion released: back to neutral",
@@ -334,19 +336,22 @@ def test_keyframes(model, build):
     assert model.key_ctrl[model.key("power_grip").id] == pytest.approx(grip.grip_force_n(build.spec), rel=1e-6)
 
 
-def test_objects_are_the_papers_and_clear_of_the_hand(model):
+def test_objects_are_the_papers_and_clear_of_the_hand(model, build):
+    """The paper's hand grips the paper's objects: its length, measured as a person's, is the one
+    the objects are scaled from (rimcad.sim.objects.PAPER_HAND_LENGTH_MM)."""
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    sizes = {o.name: o for o in OBJECTS}
-    assert (sizes["can"].diameter_mm, sizes["can"].height_mm) == (64.0, 80.0)
-    assert (sizes["cylinder"].diameter_mm, sizes["cylinder"].height_mm) == (65.0, 120.0)
-    assert sizes["ball"].diameter_mm == 70.0
-    for o in OBJECTS:
+    assert measure(build.spec)["hand_length_mm"] == pytest.approx(PAPER_HAND_LENGTH_MM, abs=0.05)
+    sizes = {o.name: o for o in build.objects}
+    assert (sizes["can"].diameter_mm, sizes["can"].height_mm) == pytest.approx((64.0, 80.0), abs=0.02)
+    assert (sizes["cylinder"].diameter_mm, sizes["cylinder"].height_mm) == pytest.approx((65.0, 120.0), abs=0.02)
+    assert sizes["ball"].diameter_mm == pytest.approx(70.0, abs=0.02)
+    for o in build.objects:
         g = model.geom(o.name)
         assert model.body_mass[g.bodyid[0]] == pytest.approx(o.mass_kg)
         assert model.geom_size[g.id][0] * 1000 == pytest.approx(o.diameter_mm / 2)
     hand = [g for g in range(model.ngeom) if model.geom_contype[g] and model.body(model.geom_bodyid[g]).name.startswith("rh_")]
-    for o in OBJECTS:
+    for o in build.objects:
         gap = min(mujoco.mj_geomDistance(model, data, model.geom(o.name).id, g, 1.0, None) for g in hand) * 1000
         assert gap >= (scene.REST_GAP_MM - 0.02 if o.name == "can" else scene.PARK_GAP_MM / 2), o.name
         if o.name == "can":
@@ -446,7 +451,7 @@ def test_grip_check_catches_a_grip_that_loses_the_can(model, build, monkeypatch)
     loses the can (measured: below 5 N it falls), and the check says so."""
     monkeypatch.setattr(grip, "GRIP_CURRENT_A", grip.GRIP_CURRENT_A / 2)
     (found, _), g = simchecks.check_grip(model, build)
-    assert g.force_n == pytest.approx(build.spec.actuator.max_tendon_force_n * 0.1 / grip.STALL_CURRENT_A)
+    assert g.force_n == pytest.approx(build.spec.actuator.max_tendon_force_n * 0.1 / build.spec.actuator.stall_current_a)
     assert not found.ok and g.hold_move_mm > grip.MAX_MOVE_MM
 
 
@@ -475,7 +480,9 @@ def test_stable_damping_caps_the_joint_with_the_least_coupled_inertia():
 
 def test_grip_force_is_the_papers_200_mA_inside_ctrlrange(model, build):
     force = grip.grip_force_n(build.spec)
-    assert force == pytest.approx(build.spec.actuator.max_tendon_force_n * 0.2 / grip.STALL_CURRENT_A)
+    a = build.spec.actuator
+    assert force == pytest.approx(a.max_tendon_force_n * 0.2 / a.stall_current_a) == pytest.approx(6.67, abs=0.01)
+    assert a.tendon_force_n(2 * a.stall_current_a) == a.max_tendon_force_n  # no servo pulls past its stall
     acts = grip.grip_actuators(model, build.spec.side)
     assert sorted(model.actuator(a).name for a in acts) == sorted(
         [f"rh_{r}_{t}" for r in RAYS for t in ("flexion", "lumbrical")]
@@ -716,6 +723,21 @@ def test_rimcad_sim_refuses_a_damaged_manifest_in_one_line(build_copy, damage):
     assert len(proc.stderr.strip().splitlines()) == 1 and "root:" not in proc.stderr
 
 
+def test_rimcad_sim_quick_runs_every_check_but_the_palm_experiments(build_copy, findings):
+    """`rimcad sim --quick`: the same checks, rows and results as the whole run, but for the four
+    rows that grip again and again (the README gives both runs' times)."""
+    proc = subprocess.run([sys.executable, "-m", "rimcad", "sim", str(build_copy), "--no-render", "--quick"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
+    written = json.loads((build_copy / "renders" / "sim_checks.json").read_text(encoding="utf-8"))
+    quick = {(f["artifact"], f["check"]): f["ok"] for f in written["findings"]}
+    experiments = {"payload: the soft palm holds more than the can", "contact area: the cylinder gripped, soft palm and rigid",
+                   "metacarpal flexion on the baseball, by markers and SVD",
+                   "largest can held at 200 mA, palm-up and fingers down"}
+    whole = {(f.artifact, f.check): f.ok for f in findings}
+    assert quick == {k: v for k, v in whole.items() if k[1] not in experiments}
+
+
 # -- section 4.4.2's contact area ---------------------------------------------------------------
 
 def test_contact_area_elements_tile_the_surface_they_sample():
@@ -812,8 +834,52 @@ def test_flexion_by_svd_is_the_turn_of_the_axis_out_of_the_reference_plane():
 def test_metacarpal_flexion_on_the_ball_is_the_cmcs_and_within_table_2(findings, build):
     """The markers' flexion is the CMC's turn seen from the 3rd's plane (within 1°: the CMC axes
     lie nearly across it), and the 4th stays inside its 10° (nothing else turns it)."""
-    (row,) = [f for f in findings if f.check == "metacarpal flexion on the 70 mm ball, by markers and SVD"]
+    (row,) = [f for f in findings if f.check == "metacarpal flexion on the baseball, by markers and SVD"]
     for ray in ("ring", "little"):
         assert row.figures[f"{ray} flexion deg"] == pytest.approx(row.figures[f"{ray} cmc deg"], abs=1.0), row.detail
         assert row.figures[f"{ray} flexion deg"] <= build.skeleton.fingers[ray].cmc_rom_deg[1] + 0.5
     assert row.figures["paper ring flexion deg"] == 27.0 and row.figures["paper little flexion deg"] == 29.0
+
+
+# -- the objects in proportion to the hand, and the largest can --------------------------------
+
+def test_a_hands_objects_are_the_papers_in_proportion_to_its_length():
+    from rimcad.sim.objects import CAN, objects_for, object_named
+
+    paper, small = objects_for(PAPER_HAND_LENGTH_MM), objects_for(165.0)
+    k = 165.0 / PAPER_HAND_LENGTH_MM
+    for a, b in zip(paper, small):
+        assert b.diameter_mm == pytest.approx(a.diameter_mm * k)
+        assert b.mass_kg == pytest.approx(a.mass_kg * k ** 3)  # full, or the ball at its density
+        assert (b.height_mm is None) == (a.height_mm is None)
+    assert object_named(small, CAN).diameter_mm == pytest.approx(54.0, abs=0.05)
+
+
+def test_largest_can_row_reports_each_way_beside_the_hands_own(findings):
+    (row,) = [f for f in findings if f.check == "largest can held at 200 mA, palm-up and fingers down"]
+    assert row.ok, row.detail
+    own = row.figures["own can mm"]
+    assert own == pytest.approx(64.0)
+    for way in ("palm-up", "fingers down"):
+        assert own <= row.figures[f"{way} largest mm"] <= own * 1.5  # the grip check holds its own can
+    assert row.value == min(row.figures["palm-up largest mm"], row.figures["fingers down largest mm"])
+
+
+def test_a_can_of_another_size_rests_on_the_hand_and_slack_tendons_hold_none(build, monkeypatch):
+    """The scene compiled with a wider can: the can is that wide and rests on the hand as the
+    scene's own does; with no tendon force not even the narrowest can is held, and the row fails."""
+    from rimcad.sim import largest_can
+
+    wide, start = largest_can.scene_with_can(build, 80.0)
+    data = mujoco.MjData(wide)
+    data.qpos[:] = start
+    mujoco.mj_forward(wide, data)
+    g = wide.geom("can").id
+    assert wide.geom_size[g][:2] * 1000 == pytest.approx((40.0, 50.0))
+    hand = [h for h in range(wide.ngeom) if wide.geom_contype[h] and wide.body(wide.geom_bodyid[h]).name.startswith("rh_")]
+    gap = min(mujoco.mj_geomDistance(wide, data, g, h, 1.0, None) for h in hand) * 1000
+    assert gap == pytest.approx(scene.REST_GAP_MM, abs=0.02)
+    monkeypatch.setattr(grip, "GRIP_CURRENT_A", 0.0)
+    monkeypatch.setattr(largest_can, "WAYS", {"fingers down": grip.HOLD_GRAVITY})
+    (row,) = largest_can.check_largest_can(build)
+    assert not row.ok and "fingers down none" in row.detail, row.detail

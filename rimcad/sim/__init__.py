@@ -12,11 +12,12 @@ from pathlib import Path
 from rimcad.sim.mjcf import write_sim
 
 
-def run_checks(build_dir: Path):
-    """The simulation checks of a build folder (see :mod:`rimcad.sim.checks`)."""
+def run_checks(build_dir: Path, experiments: bool = True):
+    """The simulation checks of a build folder (see :mod:`rimcad.sim.checks`); without the
+    palm experiments if not ``experiments``."""
     from rimcad.sim.checks import run_checks as _run
 
-    return _run(build_dir)
+    return _run(build_dir, experiments)
 
 
 __all__ = ["run_checks", "write_sim"]

@@ -22,8 +22,10 @@ the parameters require, and says in its detail what it measured:
    lose it, at every force from the paper's 200 mA to the servos' stall; the soft palm's payload
    is measured against the rigid palm's; the palm squeezed across at the paper's 32 N gives its
    18 mm (:func:`check_palm_compression`); the share of the skin's surface that touches the
-   65 mm cylinder gripped, soft palm against rigid (rimcad.sim.contact_area); the 4th and 5th
-   metacarpals' flexion on the 70 mm ball, by markers and SVD (rimcad.sim.metacarpal_flexion).
+   65 mm × 120 mm cylinder gripped, soft palm against rigid (rimcad.sim.contact_area); the 4th and 5th
+   metacarpals' flexion on the baseball, by markers and SVD (rimcad.sim.metacarpal_flexion); the
+   largest can the grip holds each way (rimcad.sim.largest_can). The objects are the paper's in
+   proportion to the hand's length (rimcad.sim.objects).
 """
 
 from __future__ import annotations
@@ -40,10 +42,11 @@ from rimcad.mesh.validity import Finding
 from rimcad.sim import model_test, scheme, state
 from rimcad.sim.contact_area import check_contact_area
 from rimcad.sim.grasp_checks import check_grip, check_palm_compression, check_payload
+from rimcad.sim.largest_can import check_largest_can
 from rimcad.sim.metacarpal_flexion import check_metacarpal_flexion
 from rimcad.sim.build_folder import BuildFolder, read_build
 from rimcad.sim.mjcf import hand_model, skin_layout
-from rimcad.sim.objects import OBJECTS
+from rimcad.sim.objects import NAMES
 from rimcad.sim.rays import (Ray, coupling_errors_deg, in_palm_frame, joint_grid, load_mujoco, ray_tendons, rays,
                              skeleton_moment_arm_m, tendon_jacobian)
 from rimcad.sim.scene import pinch_pad_mm
@@ -401,7 +404,7 @@ def check_keyframes(model, build: BuildFolder) -> list[Finding]:
         touching = sorted({model.body(model.geom_bodyid[g]).name for c in data.contact[:data.ncon]
                            for g, other in ((c.geom1, c.geom2), (c.geom2, c.geom1))
                            if model.body(model.geom_bodyid[g]).name.startswith(pre)
-                           and model.body(model.geom_bodyid[other]).name in {o.name for o in OBJECTS}})
+                           and model.body(model.geom_bodyid[other]).name in NAMES})
         name = model.key(k).name
         if name == "neutral":
             ok &= not touching
@@ -438,9 +441,12 @@ def check_keyframes(model, build: BuildFolder) -> list[Finding]:
                     value=math.degrees(worst), limit=math.degrees(KEY_EQUALITY_TOLERANCE_RAD), unit="°")]
 
 
-def run_checks(build_dir: Path) -> list[Finding]:
+def run_checks(build_dir: Path, experiments: bool = True) -> list[Finding]:
     """Every simulation check of ``build_dir`` (a folder written by rimcad build whose
-    ``sim/`` was written by :func:`rimcad.sim.write_sim`).
+    ``sim/`` was written by :func:`rimcad.sim.write_sim`). ``experiments``: the paper's palm
+    experiments and the largest can too (the payload of three palms, the contact area, the
+    metacarpal flexion and the can search: each grips again and again, and together they take
+    longer than every other check); without them, the quick checks alone.
 
     Raises:
         InputError: ``build_dir`` is not a complete build folder.
@@ -468,7 +474,9 @@ def run_checks(build_dir: Path) -> list[Finding]:
     findings += check_keyframes(scene, build)
     found, _ = check_grip(scene, build)
     findings += found
-    findings += check_payload(scene, build)
-    findings += check_contact_area(scene, build)
-    findings += check_metacarpal_flexion(scene, build)
+    if experiments:
+        findings += check_payload(scene, build)
+        findings += check_contact_area(scene, build)
+        findings += check_metacarpal_flexion(scene, build)
+        findings += check_largest_can(build)
     return findings

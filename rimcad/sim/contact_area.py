@@ -16,7 +16,9 @@ fingertips' flat ends are not (1.6 cm² beside the default hand's 304 cm²).
 The paper: rigid palm 4.9 ± 0.2 %, soft palm 13.8 ± 0.3 % (2.8 times). This model's pad is rigid
 pieces on springs (rimcad.sim.skin), which cannot wrap round an object as silicone does, so the
 row is a measurement: it reports both shares and their ratio beside the paper's, and fails only
-where a grip loses the cylinder or goes unstable.
+where the soft palm loses the cylinder or a run goes unstable. A rigid palm that loses it (it
+rolls off a small hand's rigid palm, palm-up) touches none of it at the end, and is reported so,
+as the payload row reports a rigid palm that cannot hold the can.
 """
 
 from __future__ import annotations
@@ -115,8 +117,7 @@ def contact_share(model, qpos: np.ndarray, elements, gaps_mm=GAPS_SHOWN_MM) -> d
     data.qpos[:] = qpos
     mj.mj_kinematics(model, data)
     cyl = model.body(CYLINDER).id
-    o = object_named(CYLINDER)
-    radius, half = o.diameter_mm / 2, o.height_mm / 2
+    radius, half = model.geom(CYLINDER).size[:2] / M_PER_MM  # as simulated: scaled to the hand
     c, r_cyl = data.xpos[cyl] / M_PER_MM, data.xmat[cyl].reshape(3, 3)
     total, near = 0.0, {g: 0.0 for g in gaps_mm}
     for body, pts, areas in elements:
@@ -143,16 +144,19 @@ def check_contact_area(model, build: BuildFolder) -> list[Finding]:
     shares = {k: contact_share(runs[k], g.qpos, elements) for k, g in grips.items()}
     pct = {k: 100 * s[CONTACT_GAP_MM] for k, s in shares.items()}
     ratio = pct["soft palm"] / pct["rigid palm"] if pct["rigid palm"] else float("inf")
-    ok = all(g.finite and not g.warnings and g.hold_move_mm < grip.MAX_MOVE_MM for g in grips.values())
+    lost = {k: g.hold_move_mm >= grip.MAX_MOVE_MM for k, g in grips.items()}
+    ok = not lost["soft palm"] and all(g.finite and not g.warnings for g in grips.values())
     area = sum(float(a.sum()) for _, _, a in elements)
-    detail = (f"the {object_named(CYLINDER).diameter_mm:g} × {object_named(CYLINDER).height_mm:g} mm cylinder "
+    cylinder = object_named(build.objects, CYLINDER)
+    detail = (f"the {cylinder.diameter_mm:.1f} × {cylinder.height_mm:.1f} mm cylinder "
               f"gripped palm-up at {grips['soft palm'].force_n:.2f} N (the paper's 200 mA); of the skin's outer "
               f"surface, the thumb's excluded ({area / 100:.0f} cm²), within {CONTACT_GAP_MM:g} mm of the cylinder: "
               + ", ".join(f"{k} {pct[k]:.1f} % (the paper {PAPER_PERCENT[k]:g} %; at "
                           + "/".join(f"{g:g}" for g in GAPS_SHOWN_MM) + " mm "
                           + "/".join(f"{100 * shares[k][g]:.1f}" for g in GAPS_SHOWN_MM) + " %)" for k in runs)
               + f"; soft over rigid {ratio:.2f} (the paper 2.8; not reproduced by rigid skin pieces); the cylinder "
-              f"moved " + ", ".join(f"{k} {g.hold_move_mm:.2f} mm" for k, g in grips.items())
+              f"moved " + ", ".join(f"{k} {g.hold_move_mm:.2f} mm" + (" (lost)" if lost[k] else "")
+                                     for k, g in grips.items())
               + f" over the hold (limit {grip.MAX_MOVE_MM:g} mm)")
     return [Finding(f"{SIM_DIR}/{SCENE_FILE}", "contact area: the cylinder gripped, soft palm and rigid", ok, detail,
                     value=pct["soft palm"], unit="%",
