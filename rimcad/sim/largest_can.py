@@ -17,7 +17,7 @@ from rimcad.mesh.validity import Finding
 from rimcad.sim import grip
 from rimcad.sim.build_folder import BuildFolder
 from rimcad.sim.grasp_checks import START_ABOVE_M
-from rimcad.sim.objects import CAN, can, object_named
+from rimcad.sim.objects import CAN, CAN_DIAMETER_MM, CAN_HEIGHT_MM, can, object_named
 from rimcad.sim.rays import load_mujoco
 from rimcad.sim.scene import rest_on_hand
 from rimcad.units import metres
@@ -58,21 +58,21 @@ def largest_held(build: BuildFolder, gravity) -> tuple[float | None, bool, list[
     own = object_named(build.objects, CAN).diameter_mm
     tried: list[tuple[float, bool]] = []
 
-    def test(d: float) -> bool:
+    def try_can(d: float) -> bool:
         tried.append((d, holds(build, d, gravity)))
         return tried[-1][1]
 
-    if test(own):
+    if try_can(own):
         lo, hi = own, own * WIDEST
-        if test(hi):
+        if try_can(hi):
             return hi, True, tried
     else:
         lo, hi = own * NARROWEST, own
-        if not test(lo):
+        if not try_can(lo):
             return None, False, tried
     while hi - lo > RESOLUTION_MM:
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if test(mid) else (lo, mid)
+        lo, hi = (mid, hi) if try_can(mid) else (lo, mid)
     return lo, False, tried
 
 
@@ -90,7 +90,8 @@ def check_largest_can(build: BuildFolder) -> list[Finding]:
     ok = all(d is not None for d, _, _ in found.values())
     least = min((d for d, _, _ in found.values() if d is not None), default=0.0)
     detail = (f"the largest can the grip holds at {grip.grip_force_n(build.spec):.2f} N (the paper's 200 mA), "
-              f"each as tall in proportion as the paper's 64 × 80 mm and full, to {RESOLUTION_MM:g} mm, "
+              f"each as tall in proportion as the paper's {CAN_DIAMETER_MM:g} × {CAN_HEIGHT_MM:g} mm and full, to "
+              f"{RESOLUTION_MM:g} mm, "
               f"searched from this hand's own {own:.1f} mm to {WIDEST:g} times it (down to {NARROWEST:g} times "
               "where it loses its own): " + "; ".join(text(w) for w in WAYS))
     return [Finding(f"{SIM_DIR}/{SCENE_FILE}", "largest can held at 200 mA, palm-up and fingers down", ok, detail,

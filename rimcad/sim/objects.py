@@ -14,6 +14,7 @@ from rimcad.units import metres
 #   contents at water's density (1000 kg/m³ over its volume: 257 g).
 # - cylinder: section 4.4.2's contact-area test, 65 mm × 120 mm; mass the same rule (398 g).
 # - ball: section 4.3.1's 70 mm baseball; mass 145 g, the regulation baseball's 142–149 g.
+CAN_DIAMETER_MM, CAN_HEIGHT_MM = 64.0, 80.0
 CONTENTS_DENSITY_KG_M3 = 1000.0
 BASEBALL_MASS_KG = 0.145
 # The paper's hand's length, wrist crease to the middle fingertip over the skin: the default
@@ -38,9 +39,6 @@ def _full(diameter_mm: float, height_mm: float) -> float:
 
 CAN, CYLINDER, BALL = "can", "cylinder", "ball"
 NAMES = (CAN, CYLINDER, BALL)
-
-
-CAN_DIAMETER_MM, CAN_HEIGHT_MM = 64.0, 80.0
 
 
 def can(diameter_mm: float) -> TestObject:
