@@ -52,13 +52,13 @@ def main() -> None:
                ("contact area: the cylinder gripped, soft palm and rigid", ("soft palm %", "rigid palm %")),
                ("metacarpal flexion on the baseball, by markers and SVD", ("ring flexion deg", "little flexion deg")))
     t = time.perf_counter()
-    rows, papers = {}, {}
+    rows = {}
     for f in forces:
         b = at_force(build, f)
         found = {x.check: x for x in (*check_payload(model, b), *check_contact_area(model, b),
                                       *check_metacarpal_flexion(model, b))}
         rows[f] = {(check, k): found[check].figures.get(k) for check, keys in columns for k in keys}
-        papers = {(check, k): found[check].figures.get(f"paper {k}") for check, keys in columns for k in keys}
+    papers = {(check, k): found[check].figures.get(f"paper {k}") for check, keys in columns for k in keys}
     wall = time.perf_counter() - t
     heads = [k for _, keys in columns for k in keys]
     print(f"{args.build}: the palm experiments at each tendon force (the paper's 200 mA is {own:.2f} N here)")

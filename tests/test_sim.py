@@ -865,6 +865,28 @@ def test_largest_can_row_reports_each_way_beside_the_hands_own(findings):
     assert row.value == min(row.figures["palm-up largest mm"], row.figures["fingers down largest mm"])
 
 
+def test_the_can_search_brackets_the_largest_held_to_its_resolution(monkeypatch):
+    """The bisection on a stand-in grip that holds every can up to a threshold: the largest it
+    finds lies within the resolution below the threshold; a hand holding the whole bracket stops
+    at its end; one that loses its own can searches down; one that holds none finds none."""
+    import types
+
+    from rimcad.sim import largest_can
+    from rimcad.sim.objects import objects_for
+
+    build = types.SimpleNamespace(objects=objects_for(PAPER_HAND_LENGTH_MM))  # its own can 64 mm
+    for limit, want, at_end in ((71.3, 71.3, False), (200.0, 96.0, True), (50.0, 50.0, False), (10.0, None, False)):
+        monkeypatch.setattr(largest_can, "holds", lambda b, d, g, limit=limit: d <= limit)
+        d, end, tried = largest_can.largest_held(build, grip.HOLD_GRAVITY)
+        assert end == at_end and tried[0] == (64.0, 64.0 <= limit), (limit, tried)
+        if want is None:
+            assert d is None
+        elif at_end:
+            assert d == pytest.approx(want)
+        else:
+            assert want - largest_can.RESOLUTION_MM <= d <= want, (limit, d, tried)
+
+
 def test_a_can_of_another_size_rests_on_the_hand_and_slack_tendons_hold_none(build, monkeypatch):
     """The scene compiled with a wider can: the can is that wide and rests on the hand as the
     scene's own does; with no tendon force not even the narrowest can is held, and the row fails."""

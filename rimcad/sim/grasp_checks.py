@@ -53,15 +53,17 @@ PAPER_SOFT_OVER_RIGID = 2.0
 def in_palm(model, side: str, held: str, turned: bool = False) -> np.ndarray:
     """The neutral state with the can parked (where the functional keyframe has it) and the
     object ``held`` in its place in the palm, turned as the can lies when ``turned`` (a cylinder
-    across the palm; a ball has no turn), resting on the hand."""
+    across the palm; a ball has no turn), resting on the hand. ``held`` the can itself: the can
+    raised and rested again (a model compiled with a can of another size)."""
     mj = load_mujoco()
     data = mj.MjData(model)
     can = model.jnt_qposadr[model.body(CAN).jntadr[0]]
     obj = model.jnt_qposadr[model.body(held).jntadr[0]]
     n = 7 if turned else 3  # a free joint's position, and its quaternion
     data.qpos[:] = model.qpos0
-    data.qpos[obj:obj + n] = model.qpos0[can:can + n]
-    data.qpos[can:can + 7] = model.key_qpos[model.key("functional").id][can:can + 7]
+    if held != CAN:
+        data.qpos[obj:obj + n] = model.qpos0[can:can + n]
+        data.qpos[can:can + 7] = model.key_qpos[model.key("functional").id][can:can + 7]
     data.qpos[obj + 2] += START_ABOVE_M
     rest_on_hand(model, data, held, side)
     return data.qpos.copy()
@@ -90,17 +92,11 @@ def check_grip(model, build: BuildFolder) -> tuple[list[Finding], grip.Grip]:
     swept.update({(w, f): grip.power_grip(model, spec, force_n=f, hold_gravity=g)
                   for f in forces[1:] for w, g in ways.items()})
 
-    def sound(g):
-        return g.finite and not g.warnings
-
-    def holds(g):
-        return g.hold_move_mm < grip.MAX_MOVE_MM and sound(g)
-
     def cmc(state_qpos):
         return ", ".join(f"{f.name} CMC {math.degrees(state_qpos[model.joint(scheme.joint_name(spec.side, f.name, 'cmc')).qposadr[0]]):.1f}°"
                          for f in build.skeleton.fingers.values() if f.cmc_rom_deg is not None)
 
-    ok = all(holds(g) for g in held.values()) and all(g.hold_move_mm > grip.MAX_MOVE_MM for g in slack.values())
+    ok = all(g.holds for g in held.values()) and all(g.hold_move_mm > grip.MAX_MOVE_MM for g in slack.values())
     detail = (f"tendons {'/'.join(grip.GRIP_TENDONS)} of every ray at {base:.2f} N (the paper's 200 mA), skin "
               f"friction {HAND_FRICTION:g}: the can moved "
               + "; ".join(f"{w} {g.hold_move_mm:.2f} mm ({g.close_move_mm:.1f} mm while closing, touching "
@@ -110,7 +106,7 @@ def check_grip(model, build: BuildFolder) -> tuple[list[Finding], grip.Grip]:
               + f" (must exceed {grip.MAX_MOVE_MM:g} mm); on the can {cmc(held['fingers down'].qpos)}; warnings "
               f"{', '.join(f'{k} {v}' for g in held.values() for k, v in g.warnings.items()) or 'none'}")
     worst = max(swept.items(), key=lambda kv: kv[1].hold_move_mm)
-    range_ok = all(holds(g) for g in swept.values())
+    range_ok = all(g.holds for g in swept.values())
     range_detail = ("the can's largest move over the hold at each tendon force, palm-up / fingers down: "
                     + ", ".join(f"{f:.1f} N {swept[('palm-up', f)].hold_move_mm:.2f} / "
                                 f"{swept[('fingers down', f)].hold_move_mm:.2f} mm" for f in forces)

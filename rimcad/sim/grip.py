@@ -74,6 +74,12 @@ class Grip:
     finite: bool = True
     payload_kg: float | None = None  # the can and the pull it held (payload runs only)
 
+    @property
+    def holds(self) -> bool:
+        """The object kept: it moved less than :data:`MAX_MOVE_MM` over the hold, the run sound
+        (finite, no MuJoCo warning)."""
+        return self.hold_move_mm < MAX_MOVE_MM and self.finite and not self.warnings
+
 
 def grip_force_n(spec) -> float:
     """The tendon force of the paper's 200 mA grips (:data:`GRIP_CURRENT_A`), inside ctrlrange."""

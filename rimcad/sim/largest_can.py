@@ -3,7 +3,8 @@ wider and narrower than the hand's own (the paper's 64 mm in proportion to the h
 rimcad.sim.objects), palm-up and fingers down, each way on its own.
 
 A can of another size is the scene compiled again with that can (as tall in proportion and full,
-rimcad.sim.objects.can), raised clear of the hand and lowered onto it as the scene rests its own.
+rimcad.sim.objects.can), raised clear of the hand and lowered onto it as the scene rests its own
+(rimcad.sim.grasp_checks.in_palm).
 The largest is found by bisection between the hand's can and :data:`WIDEST` times it, to
 :data:`RESOLUTION_MM`, taking a grip that holds as holding every smaller can (a grip that lost a
 can between two it held would be missed; the row reports the sizes tried). Where the hand's own
@@ -16,10 +17,9 @@ from rimcad.folder import SCENE_FILE, SIM_DIR
 from rimcad.mesh.validity import Finding
 from rimcad.sim import grip
 from rimcad.sim.build_folder import BuildFolder
-from rimcad.sim.grasp_checks import START_ABOVE_M
+from rimcad.sim.grasp_checks import in_palm
 from rimcad.sim.objects import CAN, CAN_DIAMETER_MM, CAN_HEIGHT_MM, can, object_named
 from rimcad.sim.rays import load_mujoco
-from rimcad.sim.scene import rest_on_hand
 from rimcad.units import metres
 
 # Design choices: the bracket searched, as factors of the hand's own can, and the resolution (a
@@ -38,18 +38,13 @@ def scene_with_can(build: BuildFolder, diameter_mm: float):
     geom.size = [*metres([c.diameter_mm / 2, c.height_mm / 2]), 0.0]
     geom.mass = c.mass_kg
     model = spec.compile()
-    data = mj.MjData(model)
-    data.qpos[:] = model.qpos0
-    data.qpos[model.jnt_qposadr[model.body(CAN).jntadr[0]] + 2] += START_ABOVE_M
-    rest_on_hand(model, data, CAN, build.spec.side)
-    return model, data.qpos.copy()
+    return model, in_palm(model, build.spec.side, CAN)
 
 
 def holds(build: BuildFolder, diameter_mm: float, gravity) -> bool:
     """The grip at 200 mA keeps a can this wide, held ``gravity`` way (grip.power_grip's)."""
     model, start = scene_with_can(build, diameter_mm)
-    g = grip.power_grip(model, build.spec, qpos=start, hold_gravity=gravity)
-    return g.finite and not g.warnings and g.hold_move_mm < grip.MAX_MOVE_MM
+    return grip.power_grip(model, build.spec, qpos=start, hold_gravity=gravity).holds
 
 
 def largest_held(build: BuildFolder, gravity) -> tuple[float | None, bool, list[tuple[float, bool]]]:

@@ -92,7 +92,7 @@ def check_metacarpal_flexion(model, build: BuildFolder) -> list[Finding]:
     cmc = {ray: math.degrees(ball.qpos[model.joint(scheme.joint_name(spec.side, ray, "cmc")).qposadr[0]])
            for ray in MEASURED}
     ranges = {ray: build.skeleton.fingers[ray].cmc_rom_deg[1] for ray in MEASURED}
-    ok = ball.finite and not ball.warnings and ball.hold_move_mm < grip.MAX_MOVE_MM
+    ok = ball.holds
     diameter = object_named(build.objects, BALL).diameter_mm
     detail = (f"the {diameter:.1f} mm ball gripped palm-up at {ball.force_n:.2f} N (the paper's 200 mA); three markers on "
               f"each of the 3rd, 4th and 5th metacarpals, their axes by SVD, flexion out of the 3rd's plane "
